@@ -42,7 +42,7 @@ import scipy
 from _common import loadavg, log  # noqa: E402  (benchmarks/ is on sys.path)
 
 import modal_tbi
-from modal_tbi.curve import bridge_family, damping_curve
+from modal_tbi.studies.damping_curve import bridge_family, damping_curve
 
 KMH = 3.6
 TARGET_S = 300.0  # full case, >= 100 bridges x 2 trains, SIM, 201 speeds, 2-core machine

@@ -1,29 +1,35 @@
 """modal_tbi: railway bridge dynamics under trains by modal superposition.
 
 SI units throughout the API (m, s, kg, N; speeds in m/s; damping as fractions).
+
+Subpackages by layer, lowest first (a module imports only from layers below it; the
+import-linter contract in ``pyproject.toml`` enforces it): ``units``, ``errors``,
+``_validate``, ``_toml``, ``_generated``, ``codes``, ``stats`` · ``modes`` · ``bridges``,
+``trains`` · ``excitation`` · ``solvers`` · ``results`` · ``analysis`` · ``studies`` ·
+``plotting`` · ``cli``.  The old module paths ``eurocode``, ``damping``, ``curve``,
+``screening``, ``vehicles``, ``interaction`` and ``moving_forces`` stay importable.
 """
 
-__version__ = "0.1.0"
-
-from .analysis import simulate, sweep  # noqa: E402
-from .bridges import (  # noqa: E402
+from ._version import __version__
+from .analysis import simulate, sweep
+from .bridges import (
     SimplySupportedBeam,
     SpringSupportedBeam,
     Support,
     list_bridges,
     load_bridge,
 )
-from .damping import DampingFit, fit_additional_damping  # noqa: E402
-from .errors import (  # noqa: E402
+from .errors import (
     DataFileError,
     InvalidModelError,
     ModalTBIError,
     SolverError,
     UnknownNameError,
 )
-from .modes import ModeSet  # noqa: E402
-from .results import Peak, RunInfo, SweepResult, TimeResponse  # noqa: E402
-from .trains import (  # noqa: E402
+from .modes import ModeSet
+from .results import Peak, RunInfo, SweepResult, TimeResponse
+from .studies.damping_fit import DampingFit, fit_additional_damping
+from .trains import (
     Train,
     TrainSet,
     Vehicle,

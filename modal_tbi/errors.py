@@ -27,8 +27,16 @@ class UnknownNameError(InvalidModelError, KeyError):
         return str(self.args[0]) if self.args else ""
 
 
+class MissingDependencyError(InvalidModelError, ImportError):
+    """An optional extra is needed for what was asked (the message names the pip command)."""
+
+
 class SolverError(ModalTBIError, RuntimeError):
     """A numerical procedure failed (root finding, integration)."""
+
+
+class ContactLossWarning(UserWarning):
+    """A wheel-deck contact force became tensile: the no-loss-of-contact model is invalid there."""
 
 
 def bad_value(parameter: str, value: object, fix: str) -> InvalidModelError:

@@ -6,7 +6,8 @@ import json
 
 import pytest
 
-from modal_tbi.cli import main, parse_speeds
+from modal_tbi.analysis.speeds import parse_speeds
+from modal_tbi.cli import main
 
 
 def run(capsys, *argv):
@@ -19,12 +20,13 @@ def test_bridges_and_trains_listing(capsys):
     rc, out, _ = run(capsys, "bridges", "--json")
     assert rc == 0
     names = [b["name"] for b in json.loads(out)["bridges"]]
+    # the catalogue is discovered from data/bridges/*.toml and listed in alphabetical order
     assert names == [
-        "erri-d214-10m",
-        "bryngean",
         "ava",
-        "orrvik",
+        "bryngean",
+        "erri-d214-10m",
         "norra-kungsvagen",
+        "orrvik",
         "yang-wu-2001",
     ]
     rc, out, _ = run(capsys, "trains")
@@ -119,7 +121,7 @@ def test_existing_output_is_not_overwritten(capsys, tmp_path):
         ),
         (["run", "erri-d214-10m", "ICE2", "--speed", "200", "--points", "11"], "points"),
         (["run", "erri-d214-10m", "HSLM-A", "--speed", "200"], "one train"),
-        (["modes", "missing.toml"], "does not exist"),
+        (["modes", "missing.toml"], "file not found"),
         (
             [
                 "run",

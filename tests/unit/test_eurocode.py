@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from modal_tbi import eurocode as ec
+from modal_tbi.codes import en1991_2 as ec
 from modal_tbi.errors import InvalidModelError
 
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from modal_tbi import screening as sc
+from modal_tbi import screening as sc  # the compatibility path: doe + factorial in one
+from modal_tbi.errors import InvalidModelError
 
 
 def test_worked_example_exact():
@@ -71,7 +72,7 @@ def test_log_transform_and_replicates():
     assert sc.estimate_effects(X, reps, ["A", "B"])["A"] == pytest.approx(
         sc.estimate_effects(X, y, ["A", "B"])["A"]
     )
-    with pytest.raises(sc.InvalidModelError, match="positive"):
+    with pytest.raises(InvalidModelError, match="positive"):
         sc.estimate_effects(X, -y, ["A", "B"], log=True)
 
 

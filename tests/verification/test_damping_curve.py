@@ -7,9 +7,11 @@ import json
 import numpy as np
 import pytest
 
-from modal_tbi import eurocode as ec
 from modal_tbi.cli import main
-from modal_tbi.curve import bridge_family, damping_curve, dimensionless, run_tasks, span_sweep
+from modal_tbi.codes import en1991_2 as ec
+from modal_tbi.studies.damping_curve import bridge_family, damping_curve, dimensionless
+from modal_tbi.studies.runner import run_tasks
+from modal_tbi.studies.span_sweep import span_sweep
 from modal_tbi.trains import ice2
 
 V = np.arange(150, 351, 5.0) / 3.6  # coarse band: these tests check the machinery

@@ -10,7 +10,8 @@ import pytest
 
 import modal_tbi as mt
 from modal_tbi.cli import main
-from modal_tbi.damping import characteristic_length, fit_additional_damping
+from modal_tbi.studies.damping_fit import fit_additional_damping
+from modal_tbi.trains import characteristic_length
 
 V = np.arange(290, 326, 1.0) / 3.6  # around the k = 3 ICE 2 resonance of the ERRI 10 m beam
 

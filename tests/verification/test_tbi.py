@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 import modal_tbi as mt
-from modal_tbi.vehicles import build_vehicle_system, rb2_car_frequencies
+from modal_tbi.solvers.interaction.vehicles import rb2_car_frequencies
+from modal_tbi.solvers.load_models import build_vehicle_system
 
 
 def short_ice2(n: int = 3) -> mt.Train:
@@ -211,7 +212,7 @@ def test_contact_loss_is_flagged():
     the result is marked (success False, which axle, where, speed) and a warning is issued."""
     b = mt.SimplySupportedBeam(10.0, 3.8e8, 1500.0, 0.01)
     tr = short_ice2(2)
-    with pytest.warns(mt.analysis.ContactLossWarning):
+    with pytest.warns(mt.errors.ContactLossWarning):
         r = mt.sweep(b, tr, np.array([330.0]) / 3.6, models=("SIM",))
     assert r.info.success is False and "loss of contact" in r.info.message
     ev = r.results["SIM"].contact_loss[0]
@@ -224,10 +225,11 @@ def test_contact_loss_is_flagged():
 def test_foh_closed_form_matches_matrix_exponential():
     """The closed-form first-order-hold coefficients equal expm of the augmented system
     (Van Loan) to round-off (rtol 1e-10: cancellation in Phi - I for small w h)."""
-    from modal_tbi.interaction import _foh_coefficients, _foh_coefficients_expm
+    from modal_tbi.solvers.interaction import foh_coefficients
+    from tests.references.foh import foh_coefficients_expm
 
     w = np.array([5.0, 60.9, 548.0])
     z = np.array([0.0, 0.01, 0.05])
     dt = np.array([1e-4, 1e-3, 5e-3])
-    for a, b in zip(_foh_coefficients(w, z, dt), _foh_coefficients_expm(w, z, dt), strict=True):
+    for a, b in zip(foh_coefficients(w, z, dt), foh_coefficients_expm(w, z, dt), strict=True):
         np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-10 * np.abs(b).max())

@@ -40,8 +40,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import linalg, optimize
 
-from ._generated import beam_segment as _seg
-from .errors import InvalidModelError, SolverError
+from .._generated import beam_segment as _seg
+from ..errors import InvalidModelError, SolverError
 
 FloatArray = NDArray[np.float64]
 
@@ -356,6 +356,8 @@ class ModeSet:
         Segment masses per length [kg/m].
     point_masses : tuple of (x, m)
         Lumped masses [m], [kg] included in the modal mass.
+    bending_stiffness : ndarray, shape (n_seg,), optional
+        EI of each segment [N m^2] (for internal forces; None if not known).
     """
 
     omega: FloatArray
@@ -367,6 +369,7 @@ class ModeSet:
     mass_per_length: FloatArray
     point_masses: tuple[tuple[float, float], ...] = ()
     label: str = field(default="")
+    bending_stiffness: FloatArray | None = None
 
     @property
     def n_modes(self) -> int:
@@ -409,6 +412,16 @@ class ModeSet:
             raise ValueError(order)
         val = sum(c[..., k] * terms[k] for k in range(4))
         return bo * val
+
+    def EI(self, x: ArrayLike) -> FloatArray:
+        """Bending stiffness at `x` [N m^2]; shape (n_x,)."""
+        if self.bending_stiffness is None:
+            raise InvalidModelError(
+                f"modes {self.label!r}: no bending stiffness is stored: build them from a bridge"
+            )
+        x = np.atleast_1d(np.asarray(x, dtype=float))
+        seg = np.clip(np.searchsorted(self.nodes, x, side="right") - 1, 0, len(self.nodes) - 2)
+        return np.asarray(self.bending_stiffness, dtype=float)[seg]
 
     def phi(self, x: ArrayLike) -> FloatArray:
         """Mode shapes at `x` [m]; shape (n_modes, n_x), dimensionless."""
@@ -508,6 +521,7 @@ def modes_of_chain(
             if m > 0
         ),
         label=label,
+        bending_stiffness=np.full(chain.n_seg, float(chain.EI)),
     )
     return _normalise(ms)
 

@@ -1,150 +1,16 @@
-"""Figures (the only module that imports matplotlib, lazily).
-
-Every function accepts an optional `ax`, returns the Axes, never calls ``plt.show()`` and never
-writes files; units for display come from `units.QUANTITIES`.
-"""
+"""Figures of studies: the additional-damping curve, factorial effects, span sweeps."""
 
 from __future__ import annotations
 
 from typing import Any
 
 import numpy as np
+from scipy import stats
 
-from .eurocode import ACC_LIMIT_BALLASTED, ACC_LIMIT_DIRECT_FASTENED
-from .units import QUANTITIES
-
-
-def _axes(ax):
-    if ax is None:
-        import matplotlib.pyplot as plt
-
-        _, ax = plt.subplots(figsize=(8, 4.5))
-    return ax
-
-
-def _label(q: str) -> str:
-    long_name, _, disp_unit, _ = QUANTITIES[q]
-    return f"{long_name} [{disp_unit}]"
-
-
-def plot_sweep(
-    result,
-    *,
-    quantity: str = "acceleration",
-    models: tuple[str, ...] | None = None,
-    per_train: bool = False,
-    limits: bool = True,
-    ax=None,
-    **line_kwargs: Any,
-):
-    """Envelope of the peak response vs speed, with the EN 1990 deck acceleration limits.
-
-    Parameters
-    ----------
-    result : SweepResult
-        The sweep.
-    quantity : str
-        ``"acceleration"`` or ``"displacement"``.
-    models : tuple of str, optional
-        Models to draw (default all).
-    per_train : bool
-        Also draw each train of a set (thin lines).
-    limits : bool
-        Draw 3.5 m/s^2 (ballasted) and 5 m/s^2 (direct fastening) for accelerations.
-    ax : matplotlib Axes, optional
-        Axes to draw in.
-    """
-    ax = _axes(ax)
-    vf = QUANTITIES["speed"][3]
-    yf = QUANTITIES[quantity][3]
-    speed = result.speed * vf
-    for m in models or result.models:
-        if per_train and len(result.train_names) > 1:
-            for name in result.train_names:
-                ax.plot(speed, result.envelope(m, quantity, name) * yf, lw=0.6, alpha=0.6)
-        ax.plot(
-            speed,
-            result.envelope(m, quantity) * yf,
-            lw=1.8,
-            label=f"{m} {result.train}",
-            **line_kwargs,
-        )
-    if limits and quantity == "acceleration":
-        ax.axhline(ACC_LIMIT_BALLASTED, color="k", ls="--", lw=1, label="3.5 m/s² ballasted")
-        ax.axhline(
-            ACC_LIMIT_DIRECT_FASTENED, color="k", ls=":", lw=1, label="5 m/s² direct fastening"
-        )
-    ax.set_xlabel(_label("speed"))
-    ax.set_ylabel(_label(quantity))
-    ax.set_title(f"{result.bridge}: peak {QUANTITIES[quantity][0]}")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    return ax
-
-
-def plot_time_response(response, *, quantity: str = "acceleration", ax=None, **line_kwargs: Any):
-    """Time history at each output point.
-
-    Parameters
-    ----------
-    response : TimeResponse
-        One passage.
-    quantity : str
-        ``"acceleration"`` or ``"displacement"``.
-    ax : matplotlib Axes, optional
-        Axes to draw in.
-    """
-    ax = _axes(ax)
-    y = getattr(response, quantity) * QUANTITIES[quantity][3]
-    for i, x in enumerate(response.x_obs):
-        ax.plot(response.t, y[i], lw=0.8, label=f"x = {x:g} m", **line_kwargs)
-    ax.set_xlabel(_label("time"))
-    ax.set_ylabel(_label(quantity))
-    ax.set_title(
-        f"{response.bridge}, {response.train}, {response.model} at {response.speed * 3.6:.1f} km/h"
-    )
-    ax.grid(True, alpha=0.3)
-    if len(response.x_obs) <= 8:
-        ax.legend(fontsize=8)
-    return ax
-
-
-def plot_modes(modes, *, n: int | None = None, ax=None, n_points: int = 401):
-    """Mode shapes with their frequencies.
-
-    Parameters
-    ----------
-    modes : ModeSet
-        The modes.
-    n : int, optional
-        Number of modes to draw (default all).
-    ax : matplotlib Axes, optional
-        Axes to draw in.
-    n_points : int
-        Points along the deck.
-    """
-    ax = _axes(ax)
-    x = np.linspace(0.0, modes.span, n_points)
-    ph = modes.phi(x)
-    for i in range(min(n or modes.n_modes, modes.n_modes)):
-        ax.plot(x, ph[i], label=f"mode {i + 1}: {modes.f[i]:.2f} Hz")
-    ax.axhline(0, color="k", lw=0.5)
-    ax.set_xlabel(_label("x"))
-    ax.set_ylabel("mode shape [-]")
-    ax.set_title(f"{modes.label or 'bridge'}: mode shapes")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    return ax
-
-
-def save(ax, path) -> None:
-    """Save the figure holding `ax` (used by the CLI; the library itself never saves)."""
-    fig = ax.figure
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
+from ..codes.en1991_2 import additional_damping_percent
+from ..stats.doe import half_normal_scores
+from .base import axes as _axes
+from .base import label as _label
 
 
 def plot_damping_curve(curve, *, x: str = "span", ax=None, **kwargs: Any):
@@ -160,8 +26,6 @@ def plot_damping_curve(curve, *, x: str = "span", ax=None, **kwargs: Any):
     ax : matplotlib Axes, optional
         Axes to draw in.
     """
-    from .eurocode import additional_damping_percent
-
     ax = _axes(ax)
     dz = curve.column("delta_zeta_percent")
     key = "span_m" if x == "span" else "f1_hz"
@@ -209,8 +73,6 @@ def plot_half_normal(effects, *, lenth=None, ax=None, **kwargs: Any):
     ax : matplotlib Axes, optional
         Axes to draw in.
     """
-    from .screening import half_normal_scores
-
     ax = _axes(ax)
     names, vals, q = half_normal_scores(effects)
     ax.plot(vals, q, "o", **kwargs)
@@ -245,8 +107,6 @@ def plot_interaction(design, y, names, a: str, b: str, *, ax=None):
 
 def plot_normal(effects, *, ax=None, **kwargs: Any):
     """Normal probability plot of the (signed) effects with labels."""
-    from scipy import stats
-
     ax = _axes(ax)
     items = sorted((v, k) for k, v in effects.items() if k != "mean")
     m = len(items)
@@ -281,3 +141,32 @@ def plot_marginal_means(design, y, names, *, ax=None):
     ax.set_title("marginal means")
     ax.grid(True, alpha=0.3)
     return ax
+
+
+def plot_span_sweep(rows: list[dict[str, Any]], *, axs=None):
+    """Peak deck acceleration per model against span and against f1 (two panels).
+
+    Parameters
+    ----------
+    rows : list of dict
+        Output of `modal_tbi.studies.span_sweep.span_sweep`.
+    axs : pair of matplotlib Axes, optional
+        Axes to draw in (default: a new 1 x 2 figure).
+    """
+    if axs is None:
+        import matplotlib.pyplot as plt
+
+        _, axs = plt.subplots(1, 2, figsize=(11, 4.5))
+    for ax, key, xlabel in (
+        (axs[0], "span_m", "span [m]"),
+        (axs[1], "f1_hz", "first natural frequency f1 [Hz]"),
+    ):
+        for k in rows[0]:
+            if k.endswith("_peak_acc_ms2"):
+                xs = [r[key] for r in rows]
+                ax.plot(xs, [r[k] for r in rows], "o-", label=k.split("_")[0])
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("peak vertical deck acceleration [m/s²]")
+        ax.grid(True, alpha=0.3)
+        ax.legend()
+    return axs

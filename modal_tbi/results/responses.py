@@ -15,8 +15,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import InvalidModelError
-from .units import QUANTITIES
+from ..errors import InvalidModelError, MissingDependencyError
+from ..units import KMH_PER_MS, QUANTITIES
 
 FloatArray = NDArray[np.float64]
 
@@ -142,7 +142,7 @@ class TimeResponse:
         doc = {
             "bridge": self.bridge,
             "train": self.train,
-            "speed_kmh": self.speed * 3.6,
+            "speed_kmh": self.speed * KMH_PER_MS,
             "model": self.model,
             "max_acc_ms2": self.peak_acceleration.value,
             "max_disp_m": self.peak_displacement.value,
@@ -237,7 +237,7 @@ class TimeResponse:
 
     def plot(self, **kwargs: Any):
         """Time histories (delegates to `modal_tbi.plotting.plot_time_response`)."""
-        from .plotting import plot_time_response
+        from ..plotting import plot_time_response
 
         return plot_time_response(self, **kwargs)
 
@@ -342,7 +342,7 @@ class SweepResult:
                 "max_disp_m": disp.tolist(),
                 "peak_acc_ms2": float(acc.max()),
                 "peak_disp_m": float(disp.max()),
-                "critical_speed_kmh": float(self.speed[int(np.argmax(acc))] * 3.6),
+                "critical_speed_kmh": float(self.speed[int(np.argmax(acc))] * KMH_PER_MS),
             }
             r = self.results[m]
             if r.min_contact_ratio is not None:
@@ -359,7 +359,7 @@ class SweepResult:
                     d = self.envelope(m, "displacement", name)
                     per[name] = {
                         "peak_acc_ms2": float(a.max()),
-                        "critical_speed_kmh": float(self.speed[int(np.argmax(a))] * 3.6),
+                        "critical_speed_kmh": float(self.speed[int(np.argmax(a))] * KMH_PER_MS),
                         "peak_disp_m": float(d.max()),
                         "max_acc_ms2": a.tolist(),
                         "max_disp_m": d.tolist(),
@@ -369,7 +369,7 @@ class SweepResult:
         return {
             "bridge": self.bridge,
             "train": self.train,
-            "speeds_kmh": np.round(self.speed * 3.6, 9).tolist(),
+            "speeds_kmh": np.round(self.speed * KMH_PER_MS, 9).tolist(),
             "points_m": self.x_obs.tolist(),
             "results": res,
         }
@@ -378,7 +378,7 @@ class SweepResult:
         """One row per speed: speed_kmh, then per model the envelope and per train peaks."""
         p = Path(path)
         cols = ["speed_kmh"]
-        data = [self.speed * 3.6]
+        data = [self.speed * KMH_PER_MS]
         for m in self.results:
             cols += [f"{m}_max_acc_ms2", f"{m}_max_disp_m"]
             data += [self.envelope(m, "acceleration"), self.envelope(m, "displacement")]
@@ -398,7 +398,9 @@ class SweepResult:
         try:
             import xarray as xr
         except ImportError:  # pragma: no cover - depends on the environment
-            raise ImportError("to_xarray needs xarray: pip install 'modal-tbi[xarray]'") from None
+            raise MissingDependencyError(
+                "to_xarray needs xarray: pip install 'modal-tbi[xarray]'"
+            ) from None
         models = list(self.results)
         ds = xr.Dataset(
             coords={
@@ -449,7 +451,7 @@ class SweepResult:
 
     def plot(self, **kwargs: Any):
         """Envelope vs speed with the EN limits (delegates to `plotting.plot_sweep`)."""
-        from .plotting import plot_sweep
+        from ..plotting import plot_sweep
 
         return plot_sweep(self, **kwargs)
 

@@ -1,0 +1,30 @@
+"""Public analyses: one passage (`simulate`) and speed sweeps (`sweep`).
+
+- `setup`: bridge, modes, damping and output points shared by every analysis; input checks;
+- `solve`: the one dispatch from a load model (`solvers.load_models`) to its solver;
+- `simulate`, `sweep`: the analyses;
+- `speeds`: ``START:STOP:STEP`` / ``V1,V2,...`` speed text in km/h -> m/s.
+
+Load models: ``"MF"`` (moving forces, exact closed form) and the interaction models ``"MM"``,
+``"QC"``, ``"SIM"``, ``"RB1"``, ``"RB2"`` (see `modal_tbi.solvers.load_models`).
+"""
+
+from ..errors import ContactLossWarning
+from ..solvers.load_models import MODELS
+from .setup import DECK_POINTS, TBI_METHODS, Setup, setup
+from .simulate import simulate
+from .speeds import parse_range, parse_speeds
+from .sweep import sweep
+
+__all__ = [
+    "DECK_POINTS",
+    "MODELS",
+    "TBI_METHODS",
+    "ContactLossWarning",
+    "Setup",
+    "parse_range",
+    "parse_speeds",
+    "setup",
+    "simulate",
+    "sweep",
+]

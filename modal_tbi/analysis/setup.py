@@ -1,0 +1,156 @@
+"""The common set-up of every analysis: bridge, modes, damping, output points, validated inputs.
+
+`Setup` holds what `simulate` and `sweep` share (modes by the EN 1991-2 rule or a count /
+cut-off, damping including `zeta_add`, output points and the shapes there); the checks here
+give the one-line messages of bad input.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._validate import at_least, fraction
+from .._version import __version__
+from ..bridges import Bridge, load_bridge
+from ..errors import ContactLossWarning, bad_value
+from ..modes import ModeSet
+from ..results import RunInfo
+from ..solvers.peaks import PeakResult
+from ..trains import Train, TrainSet, load_train
+from ..units import KMH_PER_MS
+
+FloatArray = NDArray[np.float64]
+
+#: methods of the interaction models: the fast fixed-step path and the solve_ivp reference
+TBI_METHODS = ("fixed-step", "ivp")
+#: points of the output grid along the deck for ``deck_max=True``
+DECK_POINTS = 51
+
+
+@dataclass(frozen=True)
+class Setup:
+    """Bridge, modes, damping per mode (additional damping included) and output points."""
+
+    bridge: Bridge
+    modes: ModeSet
+    zeta: FloatArray
+    x_obs: FloatArray
+    phi_obs: FloatArray
+
+
+def check_steps(steps_per_period: float) -> None:
+    """The fixed-step density: at least 2 steps per period, finite."""
+    at_least(
+        "steps_per_period", steps_per_period, 2.0, "use at least 2 steps per period (default 10)"
+    )
+
+
+def check_method(method: str) -> str:
+    """``"fixed-step"`` or ``"ivp"``."""
+    if method not in TBI_METHODS:
+        raise bad_value("method", method, f"use one of {', '.join(TBI_METHODS)}")
+    return method
+
+
+def check_speeds(speeds: ArrayLike) -> FloatArray:
+    """Speeds [m/s] as a non-empty 1-D array of positive finite values."""
+    v = np.atleast_1d(np.asarray(speeds, dtype=float))
+    if v.size == 0:
+        raise bad_value("speeds", [], "the speed range is empty: check START:STOP:STEP")
+    if np.any(~np.isfinite(v)) or np.any(v <= 0):
+        bad = v[~np.isfinite(v) | (v <= 0)][0]
+        raise bad_value("speed", float(bad), "speeds must be positive (m/s in the API)")
+    return v
+
+
+def _output_points(L: float, points: ArrayLike | None, deck_max: bool, n_deck: int) -> FloatArray:
+    if deck_max:
+        x = np.linspace(0.0, L, int(n_deck))
+        if points is not None:
+            x = np.union1d(x, np.atleast_1d(np.asarray(points, dtype=float)))
+    elif points is None:
+        x = np.array([0.5 * L])
+    else:
+        x = np.atleast_1d(np.asarray(points, dtype=float))
+    if x.size == 0 or np.any(~np.isfinite(x)) or np.any(x < 0) or np.any(x > L):
+        raise bad_value("points", x.tolist(), f"give positions within the span, 0 <= x <= {L:g} m")
+    return x
+
+
+def setup(
+    bridge: Bridge | str | Path,
+    n_modes: int | None,
+    fmax: float | None,
+    zeta_add: float,
+    points: ArrayLike | None,
+    deck_max: bool,
+    deck_points: int = DECK_POINTS,
+) -> Setup:
+    """Load the bridge, compute its modes and the output points (see `simulate`)."""
+    br = load_bridge(bridge)
+    ms = br.modes(n_modes=n_modes, fmax=fmax)
+    za = fraction("zeta_add", zeta_add, "0.005 for 0.5 %", "0.005 = 0.5 %")
+    x = _output_points(br.span, points, deck_max, deck_points)
+    return Setup(bridge=br, modes=ms, zeta=ms.damping_ratio + za, x_obs=x, phi_obs=ms.phi(x).T)
+
+
+def run_info(s: Setup, zeta_add: float, **extra) -> RunInfo:
+    """The `RunInfo` of an analysis on `s` (method set by the caller where not exact-modal)."""
+    return RunInfo(
+        method="exact-modal",
+        n_modes=s.modes.n_modes,
+        f_max_hz=float(s.modes.f.max()),
+        damping_ratio=tuple(float(z) for z in s.zeta),
+        zeta_add=float(zeta_add),
+        version=__version__,
+        extra=extra,
+    )
+
+
+def train_list(train: Train | TrainSet | str | Path | Sequence) -> tuple[str, list[Train]]:
+    """A name and the list of single trains (sets and lists of names flattened)."""
+    if isinstance(train, list | tuple):
+        trains = [load_train(t) for t in train]
+        flat: list[Train] = []
+        for t in trains:
+            flat.extend(t.trains if isinstance(t, TrainSet) else [t])
+        return "+".join(t.name for t in flat), flat
+    tr = load_train(train)
+    if isinstance(tr, TrainSet):
+        return tr.name, list(tr.trains)
+    return tr.name, [tr]
+
+
+def contact_loss(
+    model: str, train: str, speeds: FloatArray, pk: PeakResult
+) -> tuple[bool, str, list]:
+    """Cases of tensile contact force: (ok, message, events); warns `ContactLossWarning`."""
+    if pk.min_contact_ratio is None:
+        return True, "ok", []
+    bad = np.nonzero(pk.min_contact_ratio < 0)[0]
+    if bad.size == 0:
+        return True, "ok", []
+    events = [
+        {
+            "train": train,
+            "speed_kmh": float(speeds[i] * KMH_PER_MS),
+            "axle": int(pk.min_contact_axle[i]),
+            "x_m": float(pk.min_contact_x[i]),
+            "min_contact_ratio": float(pk.min_contact_ratio[i]),
+        }
+        for i in bad
+    ]
+    e = events[0]
+    msg = (
+        f"{model}: tensile wheel-deck contact force (loss of contact) for train {train} at "
+        f"{len(events)} speed(s), first at {e['speed_kmh']:.1f} km/h, axle {e['axle']}, "
+        f"x = {e['x_m']:.2f} m (F/P = {e['min_contact_ratio']:.3f}); results there are invalid"
+    )
+    warnings.warn(msg, ContactLossWarning, stacklevel=3)
+    return False, msg, events

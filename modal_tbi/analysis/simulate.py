@@ -1,0 +1,220 @@
+"""One passage of a train at one speed: `simulate` (time history and exact peaks)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..bridges import Bridge
+from ..errors import bad_value
+from ..results import Peak, RunInfo, TimeResponse
+from ..solvers.load_models import LoadModel, get_load_model
+from ..solvers.moving_forces import solve_modal, time_history
+from ..solvers.peaks import PeakResult, peaks
+from ..trains import Train, TrainSet, load_train
+from .setup import (
+    Setup,
+    check_method,
+    check_speeds,
+    check_steps,
+    contact_loss,
+    run_info,
+    setup,
+)
+from .solve import coupled_problem
+
+FloatArray = NDArray[np.float64]
+
+
+def simulate(
+    bridge: Bridge | str | Path,
+    train: Train | str | Path,
+    speed: float,
+    model: str = "MF",
+    *,
+    n_modes: int | None = None,
+    fmax: float | None = None,
+    zeta_add: float = 0.0,
+    points: ArrayLike | None = None,
+    deck_max: bool = False,
+    dt: float | None = None,
+    t_end: float | None = None,
+    method: str = "fixed-step",
+    convective: bool = True,
+    sim_wheel_mass: bool = True,
+    steps_per_period: float = 10.0,
+    ivp_samples_per_period: float = 60.0,
+) -> TimeResponse:
+    """Deck response to one passage of `train` at `speed`.
+
+    Parameters
+    ----------
+    bridge : bridge object, catalogue name or TOML path
+        The bridge.
+    train : Train, catalogue name or file path
+        A single train (not a set).
+    speed : float
+        Train speed [m/s].
+    model : str
+        Load model: ``"MF"`` (moving forces) or an interaction model ``"MM"``, ``"QC"``,
+        ``"SIM"``, ``"RB1"``, ``"RB2"`` (needs vehicle data in the train).
+    n_modes, fmax : int or float, optional
+        Modes by count or by cut-off [Hz]; default max(30 Hz, 1.5 f1, f3) (EN 1991-2).
+    zeta_add : float
+        Additional damping added to every mode [-] (fraction: 0.005 = 0.5 %).
+    points : array_like, optional
+        Output points [m] from the left support; default midspan.
+    deck_max : bool
+        Also output a grid of `DECK_POINTS` points along the deck.
+    dt : float, optional
+        Output sampling [s]; default 1/20 of the shortest period.  The peaks are found on the
+        exact solution, not on these samples.
+    t_end : float, optional
+        End of the output [s]; default: last axle leaves plus 3 periods of f1 (at least 0.5 s).
+    method : str
+        Interaction models only: ``"fixed-step"`` (fast path) or ``"ivp"`` (solve_ivp reference).
+    convective : bool
+        Keep the convective terms v phi', v^2 phi'' of the wheel motion (interaction models).
+    sim_wheel_mass : bool
+        Include the wheelset mass in the SIM model (ERRI D214 neglected it).
+    steps_per_period : float
+        Fixed-step path: steps per period of the highest bridge or vehicle frequency.
+    ivp_samples_per_period : float
+        ``method="ivp"``: output samples per period of the highest frequency (the peak is
+        refined by a parabola through the best samples).
+
+    Returns
+    -------
+    TimeResponse
+    """
+    lm = get_load_model(model)
+    check_method(method)
+    check_steps(steps_per_period)
+    s = setup(bridge, n_modes, fmax, zeta_add, points, deck_max)
+    tr = load_train(train)
+    if isinstance(tr, TrainSet):
+        raise bad_value(
+            "train", tr.name, "simulate takes one train: pick one of " + ", ".join(tr.names)
+        )
+    v = check_speeds([speed])
+    if lm.interaction:
+        return _simulate_tbi(
+            s,
+            tr,
+            lm,
+            v,
+            zeta_add,
+            method,
+            convective,
+            sim_wheel_mass,
+            steps_per_period,
+            ivp_samples_per_period,
+        )
+    return _simulate_mf(s, tr, v, zeta_add, dt, t_end)
+
+
+def _check_dt(dt: float | None, f_hi: float) -> float:
+    """The output sampling [s]: default 1/20 of the shortest period, at most 1/4 of it."""
+    if dt is None:
+        return 1.0 / (20.0 * f_hi)
+    dt = float(dt)
+    if not (dt > 0 and math.isfinite(dt)):
+        raise bad_value("dt", dt, "give a positive time step in s")
+    if dt > 1.0 / (4.0 * f_hi):
+        raise bad_value(
+            "dt",
+            dt,
+            f"it cannot resolve the highest component at {f_hi:.4g} Hz: use "
+            f"dt <= {1.0 / (4.0 * f_hi):.3g} s (or fewer modes)",
+        )
+    return dt
+
+
+def _point_peaks(value: FloatArray, time: FloatArray, x_obs: FloatArray) -> tuple[Peak, ...]:
+    """One `Peak` per output point from (1, n_obs) arrays of the single speed."""
+    return tuple(Peak(float(value[0, i]), float(x), float(time[0, i])) for i, x in enumerate(x_obs))
+
+
+def _simulate_mf(
+    s: Setup, tr: Train, v: FloatArray, zeta_add: float, dt: float | None, t_end: float | None
+) -> TimeResponse:
+    """Moving forces: exact closed-form history sampled at `dt`, peaks on the exact solution."""
+    sol = solve_modal(s.modes, tr.axle_positions, tr.axle_loads, v, s.zeta)
+    f_hi = max(float(s.modes.f.max()), float(np.abs(sol.mu.imag).max()) / (2 * np.pi))
+    dt = _check_dt(dt, f_hi)
+    t_pass = (tr.length + s.bridge.span) / v[0]
+    if t_end is None:
+        t_end = t_pass + max(3.0 / float(s.modes.f[0]), 0.5)
+    elif not (float(t_end) > 0):
+        raise bad_value("t_end", t_end, "give a positive end time in s")
+    t = np.arange(0.0, float(t_end) + 0.5 * dt, dt)
+    q, qdd = time_history(sol, 0, t, (0, 2))
+    pk = PeakResult.from_search(peaks(sol, s.phi_obs))
+    return TimeResponse(
+        bridge=s.bridge.name,
+        train=tr.name,
+        model="MF",
+        speed=float(v[0]),
+        t=t,
+        q=q,
+        x_obs=s.x_obs,
+        displacement=s.phi_obs @ q,
+        acceleration=s.phi_obs @ qdd,
+        peak_displacement_obs=_point_peaks(pk.displacement, pk.displacement_time, s.x_obs),
+        peak_acceleration_obs=_point_peaks(pk.acceleration, pk.acceleration_time, s.x_obs),
+        info=run_info(s, zeta_add, dt=dt, t_pass=t_pass),
+    )
+
+
+def _simulate_tbi(
+    s: Setup,
+    tr: Train,
+    lm: LoadModel,
+    v: FloatArray,
+    zeta_add: float,
+    method: str,
+    convective: bool,
+    sim_wheel_mass: bool,
+    steps_per_period: float,
+    ivp_spp: float = 60.0,
+) -> TimeResponse:
+    """Interaction models: the coupled history (fixed-step or ivp) and its peaks."""
+    pb = coupled_problem(s, tr, lm, convective, sim_wheel_mass)
+    if method == "ivp":
+        pk = pb.ivp(float(v[0]), s.phi_obs, samples_per_period=ivp_spp)
+    else:
+        pk = pb.fixed_step(v, s.phi_obs, steps_per_period=steps_per_period, record=True)
+    h = pk.history
+    ok, msg, events = contact_loss(lm.name, tr.name, v, pk)
+    info = run_info(
+        s,
+        zeta_add,
+        method=method,
+        steps=int(pk.n_steps),
+        dt=float(pk.dt[0]),
+        convective=convective,
+        vehicle_notes=pb.vs.notes,
+        contact_loss=events,
+    )
+    info = RunInfo(**{**info.to_dict(), "method": method, "success": ok, "message": msg})
+    return TimeResponse(
+        bridge=s.bridge.name,
+        train=tr.name,
+        model=lm.name,
+        speed=float(v[0]),
+        t=np.asarray(h["t"]),
+        q=np.asarray(h["q"]),
+        x_obs=s.x_obs,
+        displacement=s.phi_obs @ h["q"],
+        acceleration=s.phi_obs @ h["qdd"],
+        peak_displacement_obs=_point_peaks(pk.displacement, pk.displacement_time, s.x_obs),
+        peak_acceleration_obs=_point_peaks(pk.acceleration, pk.acceleration_time, s.x_obs),
+        info=info,
+        contact_forces=h.get("contact"),
+        vehicle_dofs=h.get("y"),
+        min_contact_ratio=float(pk.min_contact_ratio[0]),
+        max_body_acc=None if pk.max_body_acc is None else float(pk.max_body_acc[0]),
+    )

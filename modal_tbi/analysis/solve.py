@@ -1,0 +1,49 @@
+"""The one dispatch from a load model to its solver: peaks per speed as a `PeakResult`.
+
+Moving forces use the exact closed form (`solvers.moving_forces` + `solvers.peaks`); the
+interaction models build their vehicle system from the load-model registry and run the coupled
+problem, on the fixed-step path (batched over speeds, chunked over processes by the solver's
+own rule) or, for one speed, the `solve_ivp` reference.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..solvers.interaction import CoupledProblem, fixed_step_sweep
+from ..solvers.load_models import LoadModel
+from ..solvers.moving_forces import solve_modal
+from ..solvers.peaks import PeakResult, peaks
+from ..trains import Train
+from .setup import Setup
+
+FloatArray = NDArray[np.float64]
+
+
+def coupled_problem(
+    s: Setup, train: Train, lm: LoadModel, convective: bool, sim_wheel_mass: bool
+) -> CoupledProblem:
+    """The bridge modes of `s` coupled to the vehicle system of `lm` for `train`."""
+    vs = lm.build(train, sim_wheel_mass=sim_wheel_mass)
+    return CoupledProblem(s.modes, vs, s.zeta, convective=convective)
+
+
+def sweep_peaks(
+    s: Setup,
+    train: Train,
+    lm: LoadModel,
+    v: FloatArray,
+    *,
+    samples_per_period: float,
+    convective: bool,
+    sim_wheel_mass: bool,
+    steps_per_period: float,
+    n_workers: int,
+) -> PeakResult:
+    """Peaks of `train` at the speeds `v` [m/s] under load model `lm`."""
+    if not lm.interaction:
+        sol = solve_modal(s.modes, train.axle_positions, train.axle_loads, v, s.zeta)
+        return PeakResult.from_search(peaks(sol, s.phi_obs, samples_per_period=samples_per_period))
+    pb = coupled_problem(s, train, lm, convective, sim_wheel_mass)
+    return fixed_step_sweep(pb, v, s.phi_obs, steps_per_period, n_workers)

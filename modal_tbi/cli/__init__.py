@@ -1,0 +1,63 @@
+"""Command-line interface ``modal-tbi <command> ...``: text in, files out; no physics here.
+
+- `parser`: the argument parser (commands and flags are a contract);
+- `commands`: one function per sub-command, each calling one API function;
+- `main`: the entry point and its exit codes.
+
+Exit codes: 0 success; 2 bad input (the package's own input errors, `InvalidModelError` and its
+kinds, and argparse usage errors); 1 a solver failure (`SolverError`) or an internal error (any
+other exception: one line saying so, the traceback with ``--debug``).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+from ..analysis.speeds import parse_speeds
+from ..errors import InvalidModelError, ModalTBIError
+from .commands import COMMANDS
+from .parser import build_parser
+
+__all__ = ["COMMANDS", "build_parser", "main", "parse_speeds"]
+
+
+def _one_line(exc: BaseException) -> str:
+    text = str(exc)
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the exit code (never calls sys.exit itself)."""
+    parser = build_parser()
+    try:
+        a = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse: --help / --version (0) or usage error (2)
+        return int(exc.code or 0)
+    try:
+        return COMMANDS[a.command](a)
+    except BrokenPipeError:  # output piped into e.g. `head`: stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
+    except InvalidModelError as exc:
+        if a.debug:
+            raise
+        print(f"modal-tbi: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except ModalTBIError as exc:
+        if a.debug:
+            raise
+        print(f"modal-tbi: solver error: {_one_line(exc)}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("modal-tbi: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # a bug, not the user's input: say so, exit 1
+        if a.debug:
+            raise
+        print(
+            f"modal-tbi: internal error: {type(exc).__name__}: {_one_line(exc)} "
+            "(run with --debug for the traceback, and please report it)",
+            file=sys.stderr,
+        )
+        return 1

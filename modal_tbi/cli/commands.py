@@ -1,0 +1,358 @@
+"""The sub-commands of ``modal-tbi``: text in, files out; no physics, no file formats.
+
+Units at the command line: speeds in km/h, damping in percent, positions in m, frequencies in
+Hz.  Each command validates its flags, calls one API function and prints or writes the result
+with the result object's own writers.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..analysis.speeds import parse_range, parse_speeds
+from ..errors import bad_value
+from ..units import KMH, KMH_PER_MS
+
+
+def _points(text: str | None) -> np.ndarray | None:
+    if text is None:
+        return None
+    try:
+        return np.array([float(p) for p in text.split(",") if p.strip()])
+    except ValueError:
+        raise bad_value(
+            "--points", text, "give positions in m separated by commas, e.g. 2.5,5"
+        ) from None
+
+
+def _check_out(path: str | None, force: bool, flag: str) -> Path | None:
+    if path is None:
+        return None
+    p = Path(path)
+    if p.exists() and not force:
+        raise bad_value(
+            flag, path, "the file exists: choose another name or add --force to overwrite"
+        )
+    if not p.parent.is_dir():
+        raise bad_value(flag, path, f"the folder {str(p.parent)!r} does not exist: create it first")
+    return p
+
+
+def _zeta_add(pct: float) -> float:
+    if not math.isfinite(pct) or pct < 0 or pct >= 50:
+        raise bad_value(
+            "--zeta-add", pct, "give the additional damping in percent, 0 <= PCT < 50, e.g. 0.5"
+        )
+    return pct / 100.0
+
+
+def _cmd_bridges(a) -> int:
+    from ..bridges import list_bridges
+
+    rows = list_bridges()
+    if a.json:
+        print(json.dumps({"bridges": [{"name": n, "description": d} for n, d in rows]}))
+    else:
+        for n, d in rows:
+            print(f"{n:20s} {d}")
+    return 0
+
+
+def _cmd_trains(a) -> int:
+    from ..trains import list_trains
+
+    rows = list_trains()
+    if a.json:
+        print(json.dumps({"trains": [{"name": n, "description": d} for n, d in rows]}))
+    else:
+        for n, d in rows:
+            print(f"{n:16s} {d}")
+        print(f"{'regular:N,d,P':16s} N equal axles at spacing d [m], load P [kN] each")
+    return 0
+
+
+def _cmd_modes(a) -> int:
+    from ..bridges import load_bridge
+
+    plot = _check_out(a.plot, a.force, "--plot")
+    b = load_bridge(a.bridge)
+    ms = b.modes(n_modes=a.n_modes, fmax=a.fmax)
+    doc = {
+        "bridge": b.name,
+        "modes": [
+            {"n": i + 1, "f_hz": float(f), "modal_mass_kg": float(m)}
+            for i, (f, m) in enumerate(zip(ms.f, ms.modal_mass, strict=True))
+        ],
+    }
+    if a.json:
+        print(json.dumps(doc))
+    else:
+        print(f"{b.name}: {ms.n_modes} modes")
+        for row in doc["modes"]:
+            print(f"  {row['n']:3d}  {row['f_hz']:10.4f} Hz  {row['modal_mass_kg']:14.1f} kg")
+    if plot:
+        from ..plotting import plot_modes, save
+
+        save(plot_modes(ms), plot)
+    return 0
+
+
+def _cmd_run(a) -> int:
+    from ..analysis import simulate
+
+    out = _check_out(a.out, a.force, "--out")
+    plot = _check_out(a.plot, a.force, "--plot")
+    if not (a.speed > 0) or not math.isfinite(a.speed):
+        raise bad_value("--speed", a.speed, "give a positive speed in km/h")
+    r = simulate(
+        a.bridge,
+        a.train,
+        a.speed * KMH,
+        model=a.model,
+        n_modes=a.n_modes,
+        fmax=a.fmax,
+        zeta_add=_zeta_add(a.zeta_add),
+        points=_points(a.points),
+        deck_max=a.deck_max,
+        method=a.method,
+        convective=not a.no_convective,
+        sim_wheel_mass=not a.no_sim_wheel_mass,
+        steps_per_period=a.steps_per_period,
+    )
+    if out:
+        r.write(out)
+    if plot:
+        from ..plotting import plot_time_response, save
+
+        save(plot_time_response(r), plot)
+    if a.json:
+        print(json.dumps(r.to_dict()))
+    else:
+        pa, pd = r.peak_acceleration, r.peak_displacement
+        print(f"{r.bridge} / {r.train} / {r.model} at {a.speed:g} km/h ({r.info.n_modes} modes)")
+        print(f"  max |a| = {pa.value:.4g} m/s^2 at x = {pa.x:g} m, t = {pa.t:.4f} s")
+        print(f"  max |w| = {pd.value * 1e3:.4g} mm at x = {pd.x:g} m, t = {pd.t:.4f} s")
+        if r.min_contact_ratio is not None:
+            print(f"  min contact force / static load = {r.min_contact_ratio:.3f}")
+        if r.max_body_acc is not None:
+            print(f"  max car-body acceleration = {r.max_body_acc:.4g} m/s^2")
+        if not r.info.success:
+            print(f"  WARNING: {r.info.message}")
+    return 0
+
+
+def _cmd_sweep(a) -> int:
+    from ..analysis import sweep
+
+    out = _check_out(a.out, a.force, "--out")
+    plot = _check_out(a.plot, a.force, "--plot")
+    v = parse_speeds(a.speeds)
+    models = [m.strip() for m in a.models.split(",") if m.strip()]
+    r = sweep(
+        a.bridge,
+        a.train,
+        v,
+        models=models,
+        n_modes=a.n_modes,
+        fmax=a.fmax,
+        zeta_add=_zeta_add(a.zeta_add),
+        points=_points(a.points),
+        deck_max=a.deck_max,
+        convective=not a.no_convective,
+        sim_wheel_mass=not a.no_sim_wheel_mass,
+        steps_per_period=a.steps_per_period,
+    )
+    if out:
+        r.write(out)
+    if plot:
+        from ..plotting import plot_sweep, save
+
+        save(plot_sweep(r, per_train=True), plot)
+    if a.json:
+        print(json.dumps(r.to_dict()))
+    else:
+        print(
+            f"{r.bridge} / {r.train}: {v.size} speeds {v[0] * KMH_PER_MS:g}-{v[-1] * KMH_PER_MS:g} km/h, "
+            f"{r.info.n_modes} modes (f <= {r.info.f_max_hz:.1f} Hz)"
+        )
+        if not r.info.success:
+            print(f"  WARNING: {r.info.message}")
+        for m in r.models:
+            print(
+                f"  {m}: peak |a| = {r.peak(m):.4g} m/s^2 at {r.critical_speed(m) * KMH_PER_MS:.1f} km/h;"
+                f" peak |w| = {r.peak(m, 'displacement') * 1e3:.4g} mm"
+            )
+            res = r.results[m]
+            if res.min_contact_ratio is not None:
+                print(f"      min contact force / static load = {res.min_contact_ratio.min():.3f}")
+            if res.max_body_acc is not None:
+                print(f"      max car-body acceleration = {res.max_body_acc.max():.4g} m/s^2")
+            if m != "MF" and "MF" in r.results:
+                print(f"      reduction vs MF = {100 * (1 - r.peak(m) / r.peak('MF')):.1f} %")
+            if len(r.train_names) > 1:
+                for name in r.train_names:
+                    env = r.envelope(m, "acceleration", name)
+                    print(
+                        f"      {name:10s} {env.max():8.4g} m/s^2 at {r.critical_speed(m, train=name) * KMH_PER_MS:6.1f} km/h"
+                    )
+    return 0
+
+
+def _cmd_fit_damping(a) -> int:
+    from ..studies.damping_fit import fit_additional_damping
+
+    f = fit_additional_damping(
+        a.bridge,
+        a.train,
+        model=a.model,
+        speeds=parse_speeds(a.speeds),
+        criterion=a.criterion,
+        n_modes=a.n_modes,
+        fmax=a.fmax,
+    )
+    if a.json:
+        print(json.dumps(f.to_dict()))
+        return 0
+    d = f.to_dict()
+    print(
+        f"{a.bridge} / {a.train}: MF + dzeta vs {f.model} ({f.criterion}), "
+        f"zeta = {d['zeta_percent']:.3g} %, d = {f.characteristic_length:g} m"
+    )
+    if f.resonance_in_band:
+        print(f"  resonance k = {f.resonance_order} at {d['critical_speed_kmh']:.1f} km/h (MF)")
+    print(f"  MF {f.peak_mf:.4g} m/s^2, {f.model} {f.peak_tbi:.4g} m/s^2")
+    if d["delta_zeta_percent"] is None:
+        print(f"  no additional damping: {f.message}")
+    else:
+        print(
+            f"  dzeta = {d['delta_zeta_percent']:.4g} %  (MF at zeta + dzeta: "
+            f"{f.peak_mf_fitted:.4g} m/s^2, residual {100 * f.residual:.2g} %)"
+        )
+        if f.message != "ok":
+            print(f"  note: {f.message}")
+    for r in d.get("per_resonance", []):
+        dz = "excluded" if r["delta_zeta_percent"] is None else f"{r['delta_zeta_percent']:.4g} %"
+        print(f"    k = {r['k']}: {r['speed_kmh']:.1f} km/h  dzeta = {dz}")
+    return 0
+
+
+def _cmd_damping_curve(a) -> int:
+    from ..studies.damping_curve import bridge_family, damping_curve
+
+    out = _check_out(a.out, a.force, "--out")
+    plot = _check_out(a.plot, a.force, "--plot")
+    try:
+        masses = [float(x) for x in a.masses.split(",")]
+    except ValueError:
+        raise bad_value(
+            "--masses", a.masses, "give masses per length in kg/m, e.g. 10000,20000"
+        ) from None
+    fam = bridge_family(parse_range(a.spans, "--spans"), a.frequencies, masses, a.bridge_type)
+    ck = Path(str(out) + ".progress.jsonl") if out else None
+    res = damping_curve(
+        fam,
+        trains=[t.strip() for t in a.trains.split(",") if t.strip()],
+        model=a.model,
+        speeds=parse_speeds(a.speeds),
+        criterion=a.criterion,
+        executor=a.scheduler,
+        workers=a.workers,
+        checkpoint=ck,
+    )
+    if out:
+        res.write(out)
+        if ck and ck.exists():
+            ck.unlink()
+    if plot:
+        from ..plotting import plot_damping_curve, save
+
+        save(plot_damping_curve(res), plot)
+    if a.json:
+        print(json.dumps({"rows": list(res.rows), "fits": res.fits}, default=float))
+    else:
+        n_ok = res.fits.get("n_fitted", 0)
+        print(
+            f"{len(res.rows)} analyses ({res.model}, {res.criterion}), {n_ok} with a resonance in the band"
+        )
+        if "by_span" in res.fits:
+            f = res.fits["by_span"]
+            print(
+                f"  by span: dz = {f['a']:.4g} L + {f['b']:.4g} L^2 [%], scatter {f['rms_scatter_percent']:.3g} %,"
+                f" RMS vs EN {f['rms_vs_en_percent']:.3g} %, below EN {100 * f['fraction_below_en']:.0f} %"
+            )
+    return 0
+
+
+def _cmd_span_sweep(a) -> int:
+    from ..studies.span_sweep import span_sweep, write_span_rows
+
+    out = _check_out(a.out, a.force, "--out")
+    plot = _check_out(a.plot, a.force, "--plot")
+    rows = span_sweep(
+        parse_range(a.spans, "--spans"),
+        train=a.train,
+        models=[m.strip() for m in a.models.split(",") if m.strip()],
+        speeds=parse_speeds(a.speeds),
+        bridge_type=a.bridge_type,
+        mass_per_length=a.mass,
+        executor=a.scheduler,
+        workers=a.workers,
+    )
+    if out:
+        write_span_rows(rows, out)
+    if plot:
+        from ..plotting import plot_span_sweep, save
+
+        save(plot_span_sweep(rows)[0], plot)
+    if a.json:
+        print(json.dumps({"rows": rows}, default=float))
+    else:
+        for r in rows:
+            vals = ", ".join(
+                f"{k.split('_')[0]} {v:.3g}" for k, v in r.items() if k.endswith("_peak_acc_ms2")
+            )
+            print(f"  L = {r['span_m']:g} m, f1 = {r['f1_hz']:.2f} Hz: {vals} m/s^2")
+    return 0
+
+
+def _cmd_screen(a) -> int:
+    from ..studies.factorial import screen_from_toml
+
+    plot = _check_out(a.plot, a.force, "--plot")
+    r = screen_from_toml(a.design)
+    if plot:
+        from ..plotting import save
+
+        save(r.plot(), plot)
+    if a.json:
+        print(json.dumps(r.to_dict(), default=float))
+        return 0
+    print(
+        f"{len(r.y)} runs, response: {r.response} (max over the speed range), mean {r.effects['mean']:.4g}"
+    )
+    print(f"  Lenth PSE = {r.lenth.pse:.3g}, ME = {r.lenth.me:.3g}, SME = {r.lenth.sme:.3g}")
+    for k, v in sorted(
+        ((k, v) for k, v in r.effects.items() if k != "mean"), key=lambda kv: -abs(kv[1])
+    ):
+        star = " *" if k in r.lenth.significant else ""
+        print(f"  {k:24s} {v:+.4g}{star}")
+    for w in r.warnings:
+        print(f"  warning: {w}")
+    return 0
+
+
+COMMANDS = {
+    "bridges": _cmd_bridges,
+    "trains": _cmd_trains,
+    "modes": _cmd_modes,
+    "run": _cmd_run,
+    "sweep": _cmd_sweep,
+    "fit-damping": _cmd_fit_damping,
+    "screen": _cmd_screen,
+    "damping-curve": _cmd_damping_curve,
+    "span-sweep": _cmd_span_sweep,
+}

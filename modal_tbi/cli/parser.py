@@ -1,0 +1,158 @@
+"""The argument parser of ``modal-tbi``: sub-commands map one-to-one to API functions.
+
+Flags and sub-command names are a contract with users' scripts: add, never rename.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from .._version import __version__
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, exit code 2
+        self.exit(
+            2, f"modal-tbi: error: {message} (see modal-tbi {self.prog.split()[-1]} --help)\n"
+        )
+
+
+def _mode_args(p: argparse.ArgumentParser) -> None:
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--n-modes", type=int, help="number of modes (default: EN 1991-2 rule)")
+    g.add_argument("--fmax", type=float, help="mode cut-off [Hz] (default: max(30 Hz, 1.5 f1, f3))")
+
+
+def _analysis_args(p: argparse.ArgumentParser) -> None:
+    _mode_args(p)
+    p.add_argument(
+        "--zeta-add", type=float, default=0.0, metavar="PCT", help="additional damping [%%]"
+    )
+    p.add_argument("--points", metavar="X1,X2,...", help="output points [m] (default: midspan)")
+    p.add_argument("--deck-max", action="store_true", help="maximum over a grid along the deck")
+    p.add_argument(
+        "--out", metavar="FILE", help="write results (.json, .csv, .npz; sweep also .nc)"
+    )
+    p.add_argument("--plot", metavar="PNG", help="write a figure")
+    p.add_argument("--json", action="store_true", help="print one JSON document on stdout")
+    p.add_argument("--force", action="store_true", help="overwrite existing --out/--plot files")
+    p.add_argument(
+        "--no-convective",
+        action="store_true",
+        help="interaction models: drop the convective terms v phi', v^2 phi'' of the wheel motion",
+    )
+    p.add_argument(
+        "--no-sim-wheel-mass",
+        action="store_true",
+        help="SIM: neglect the wheelset mass (as ERRI D214 did)",
+    )
+    p.add_argument(
+        "--steps-per-period",
+        type=float,
+        default=10.0,
+        help="interaction models: fixed steps per period of the highest frequency (default 10)",
+    )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser (sub-commands map one-to-one to API functions)."""
+    ap = _Parser(
+        prog="modal-tbi", description="Railway bridge dynamics under trains (modal superposition)."
+    )
+    ap.add_argument("--debug", action="store_true", help="show tracebacks")
+    ap.add_argument("--version", action="version", version=f"modal-tbi {__version__}")
+    sub = ap.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("bridges", help="list the catalogue bridges")
+    p.add_argument("--json", action="store_true")
+    p = sub.add_parser("trains", help="list the catalogue trains")
+    p.add_argument("--json", action="store_true")
+
+    p = sub.add_parser("modes", help="natural frequencies and modal masses of a bridge")
+    p.add_argument("bridge", help="catalogue name or bridge TOML file")
+    _mode_args(p)
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--plot", metavar="PNG", help="write a figure of the mode shapes")
+    p.add_argument("--force", action="store_true")
+
+    p = sub.add_parser("run", help="one passage at one speed (time history)")
+    p.add_argument("bridge")
+    p.add_argument("train")
+    p.add_argument("--speed", type=float, required=True, metavar="KMH", help="speed [km/h]")
+    p.add_argument("--model", default="MF", help="load model: MF, MM, QC, SIM, RB1, RB2")
+    p.add_argument(
+        "--method",
+        default="fixed-step",
+        choices=["fixed-step", "ivp"],
+        help="interaction models: fast fixed-step path or the solve_ivp reference",
+    )
+    _analysis_args(p)
+
+    p = sub.add_parser("sweep", help="peak response over a range of speeds")
+    p.add_argument("bridge")
+    p.add_argument("train")
+    p.add_argument("--speeds", required=True, metavar="START:STOP:STEP", help="speeds [km/h]")
+    p.add_argument(
+        "--models", default="MF", help="comma-separated load models: MF,MM,QC,SIM,RB1,RB2"
+    )
+    _analysis_args(p)
+
+    p = sub.add_parser(
+        "fit-damping", help="additional damping for which MF reproduces an interaction model"
+    )
+    p.add_argument("bridge")
+    p.add_argument("train")
+    p.add_argument("--model", default="SIM", help="interaction model (SIM, RB2, ...)")
+    p.add_argument("--speeds", default="150:350:1", metavar="START:STOP:STEP", help="band [km/h]")
+    p.add_argument(
+        "--criterion",
+        default="highest-peak",
+        choices=["highest-peak", "per-resonance", "envelope"],
+        help="ERRI D214 highest peak (default), one value per resonance order, or least squares",
+    )
+    _mode_args(p)
+    p.add_argument("--json", action="store_true", help="print one JSON document on stdout")
+
+    p = sub.add_parser("screen", help="two-level factorial screening of a train-bridge system")
+    p.add_argument("design", help="design TOML file (see README)")
+    p.add_argument("--json", action="store_true", help="print one JSON document on stdout")
+    p.add_argument("--plot", metavar="PNG", help="write the half-normal plot of the effects")
+    p.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
+
+    for name, helptext in (
+        ("damping-curve", "regenerate the additional-damping curve over a bridge family"),
+        ("span-sweep", "peak response per span and model (ERRI style)"),
+    ):
+        p = sub.add_parser(name, help=helptext)
+        p.add_argument("--spans", default="5:30:5", metavar="START:STOP:STEP", help="spans [m]")
+        p.add_argument(
+            "--speeds", default="150:350:1", metavar="START:STOP:STEP", help="band [km/h]"
+        )
+        p.add_argument(
+            "--bridge-type",
+            default="prestressed-concrete",
+            help="EN 1991-2 damping class: steel-composite, prestressed-concrete, reinforced-concrete",
+        )
+        p.add_argument("--workers", type=int, default=None, help="local worker processes")
+        p.add_argument("--scheduler", metavar="ADDRESS", help="dask.distributed scheduler address")
+        p.add_argument("--out", metavar="FILE", help="write the table (.csv, .json, .nc)")
+        p.add_argument("--plot", metavar="PNG", help="write a figure")
+        p.add_argument("--json", action="store_true", help="print one JSON document on stdout")
+        p.add_argument("--force", action="store_true", help="overwrite existing --out/--plot files")
+        if name == "damping-curve":
+            p.add_argument(
+                "--trains", default="ICE2", help="comma-separated trains with vehicle data"
+            )
+            p.add_argument("--model", default="SIM", help="interaction model (SIM, RB2)")
+            p.add_argument(
+                "--criterion",
+                default="highest-peak",
+                choices=["highest-peak", "per-resonance", "envelope"],
+            )
+            p.add_argument("--frequencies", type=int, default=3, help="first frequencies per span")
+            p.add_argument("--masses", default="10000,20000", help="masses per length [kg/m]")
+        else:
+            p.add_argument("--train", default="ICE2")
+            p.add_argument("--models", default="MF,SIM")
+            p.add_argument("--mass", type=float, default=15000.0, help="mass per length [kg/m]")
+    return ap

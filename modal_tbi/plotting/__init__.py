@@ -1,0 +1,32 @@
+"""Figures: the only subpackage that imports matplotlib (lazily, inside the functions).
+
+Every function accepts an optional `ax`, returns the Axes, never calls ``plt.show()`` and never
+writes files (`save` is for the command line); units for display come from `units.QUANTITIES`.
+
+- `responses`: sweep envelopes with the EN limits, time histories, mode shapes;
+- `studies`: the additional-damping curve, factorial effects, span sweeps.
+"""
+
+from .base import save
+from .responses import plot_modes, plot_sweep, plot_time_response
+from .studies import (
+    plot_damping_curve,
+    plot_half_normal,
+    plot_interaction,
+    plot_marginal_means,
+    plot_normal,
+    plot_span_sweep,
+)
+
+__all__ = [
+    "plot_damping_curve",
+    "plot_half_normal",
+    "plot_interaction",
+    "plot_marginal_means",
+    "plot_modes",
+    "plot_normal",
+    "plot_span_sweep",
+    "plot_sweep",
+    "plot_time_response",
+    "save",
+]

@@ -1,0 +1,122 @@
+"""Figures of analysis results: sweep envelopes with the EN limits, time histories, mode shapes."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..codes.en1990_a2 import ACC_LIMIT_BALLASTED, ACC_LIMIT_DIRECT_FASTENED
+from ..units import KMH_PER_MS, QUANTITIES
+from .base import axes as _axes
+from .base import label as _label
+
+
+def plot_sweep(
+    result,
+    *,
+    quantity: str = "acceleration",
+    models: tuple[str, ...] | None = None,
+    per_train: bool = False,
+    limits: bool = True,
+    ax=None,
+    **line_kwargs: Any,
+):
+    """Envelope of the peak response vs speed, with the EN 1990 deck acceleration limits.
+
+    Parameters
+    ----------
+    result : SweepResult
+        The sweep.
+    quantity : str
+        ``"acceleration"`` or ``"displacement"``.
+    models : tuple of str, optional
+        Models to draw (default all).
+    per_train : bool
+        Also draw each train of a set (thin lines).
+    limits : bool
+        Draw 3.5 m/s^2 (ballasted) and 5 m/s^2 (direct fastening) for accelerations.
+    ax : matplotlib Axes, optional
+        Axes to draw in.
+    """
+    ax = _axes(ax)
+    vf = QUANTITIES["speed"][3]
+    yf = QUANTITIES[quantity][3]
+    speed = result.speed * vf
+    for m in models or result.models:
+        if per_train and len(result.train_names) > 1:
+            for name in result.train_names:
+                ax.plot(speed, result.envelope(m, quantity, name) * yf, lw=0.6, alpha=0.6)
+        ax.plot(
+            speed,
+            result.envelope(m, quantity) * yf,
+            lw=1.8,
+            label=f"{m} {result.train}",
+            **line_kwargs,
+        )
+    if limits and quantity == "acceleration":
+        ax.axhline(ACC_LIMIT_BALLASTED, color="k", ls="--", lw=1, label="3.5 m/s² ballasted")
+        ax.axhline(
+            ACC_LIMIT_DIRECT_FASTENED, color="k", ls=":", lw=1, label="5 m/s² direct fastening"
+        )
+    ax.set_xlabel(_label("speed"))
+    ax.set_ylabel(_label(quantity))
+    ax.set_title(f"{result.bridge}: peak {QUANTITIES[quantity][0]}")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_time_response(response, *, quantity: str = "acceleration", ax=None, **line_kwargs: Any):
+    """Time history at each output point.
+
+    Parameters
+    ----------
+    response : TimeResponse
+        One passage.
+    quantity : str
+        ``"acceleration"`` or ``"displacement"``.
+    ax : matplotlib Axes, optional
+        Axes to draw in.
+    """
+    ax = _axes(ax)
+    y = getattr(response, quantity) * QUANTITIES[quantity][3]
+    for i, x in enumerate(response.x_obs):
+        ax.plot(response.t, y[i], lw=0.8, label=f"x = {x:g} m", **line_kwargs)
+    ax.set_xlabel(_label("time"))
+    ax.set_ylabel(_label(quantity))
+    ax.set_title(
+        f"{response.bridge}, {response.train}, {response.model} at {response.speed * KMH_PER_MS:.1f} km/h"
+    )
+    ax.grid(True, alpha=0.3)
+    if len(response.x_obs) <= 8:
+        ax.legend(fontsize=8)
+    return ax
+
+
+def plot_modes(modes, *, n: int | None = None, ax=None, n_points: int = 401):
+    """Mode shapes with their frequencies.
+
+    Parameters
+    ----------
+    modes : ModeSet
+        The modes.
+    n : int, optional
+        Number of modes to draw (default all).
+    ax : matplotlib Axes, optional
+        Axes to draw in.
+    n_points : int
+        Points along the deck.
+    """
+    ax = _axes(ax)
+    x = np.linspace(0.0, modes.span, n_points)
+    ph = modes.phi(x)
+    for i in range(min(n or modes.n_modes, modes.n_modes)):
+        ax.plot(x, ph[i], label=f"mode {i + 1}: {modes.f[i]:.2f} Hz")
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set_xlabel(_label("x"))
+    ax.set_ylabel("mode shape [-]")
+    ax.set_title(f"{modes.label or 'bridge'}: mode shapes")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return ax

@@ -1,0 +1,81 @@
+"""The coupled train–bridge interaction (TBI) problem: bridge modes + vehicle DOFs, no loss of contact.
+
+Unknowns: modal coordinates ``q`` (n_m) and vehicle unit DOFs ``y`` (see `vehicles`).  While
+wheel ``j`` is on the span its displacement follows the deck, ``u_j = phi(x_j) . q`` with
+``x_j = v t - a_j``, so (constant speed)::
+
+    u_j'  = phi . q' + v phi' . q
+    u_j'' = phi . q'' + 2 v phi' . q' + v^2 phi'' . q        (convective terms: v phi', v^2 phi'')
+
+Off the span wheels ride rigid, smooth ground (u_j = 0).  Substituting the constraint into the
+bridge equations ``M_b q'' + C_b q' + K_b q = sum_j phi_j F_j`` and the unit equations gives
+time-varying M, C, K (non-symmetric with the convective terms, which ``convective=False``
+drops for comparison with codes that neglect them).  Vehicles start in static equilibrium on
+rigid track with the first axle at the span entrance at t = 0.  The jumps of the wheel path at
+the supports of a spring-supported beam (phi(0) != 0) and of its slope are not given impulses:
+the wheel takes the deck position when it enters (the published models guide it with a stiff
+approach track instead).
+
+Two integrators behind one API:
+
+- ``fixed-step`` (fast, for sweeps): the moving-force part of the response is the exact
+  closed form of `moving_forces`; only the interaction part q~ = q - q_MF (driven by wheel
+  inertia and suspension forces) is stepped, with the bridge modes propagated *exactly* for an
+  interaction force linear over the step (first-order hold: no period error, whatever the
+  step) and the vehicle units by average-acceleration Newmark.  The unknown of a step is the
+  modal interaction force g_{k+1} (n_m values per speed): every state at k+1 is affine in it,
+  so each step is one small n_m x n_m solve per speed.
+  Steps are uniform in *train position* (ds), so the set of wheels on the span at a step is
+  the same for every speed; the constant vehicle blocks ``K_u + a0 M_u + a1 C_u`` are inverted
+  once, and only the few units with wheels on the span enter the condensed step equation.
+  Vanishing vehicle masses give the MF result exactly.
+- ``ivp``: `scipy.integrate.solve_ivp` (DOP853, tight tolerances) for one speed, restarted at
+  every wheel entry/exit; the reference.
+
+After the last wheel leaves, the bridge vibrates freely and its peak is found on the exact
+modal free vibration (followed until its decaying bound falls below the peak).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ...modes import ModeShapes
+from ..peaks import PeakResult
+from .fixed_step import fixed_step
+from .ivp import ivp
+from .vehicles import VehicleSystem
+
+FloatArray = NDArray[np.float64]
+
+
+class CoupledProblem:
+    """A bridge (modes) and a train (vehicle system) ready to integrate."""
+
+    def __init__(
+        self, modes: ModeShapes, vehicles: VehicleSystem, zeta: FloatArray, convective: bool = True
+    ) -> None:
+        self.ms = modes
+        self.vs = vehicles
+        self.zeta = np.asarray(zeta, dtype=float)
+        self.conv = bool(convective)
+        self.L = modes.span
+        self.Mb = modes.modal_mass
+        self.Cb = 2 * self.zeta * modes.omega * modes.modal_mass
+        self.Kb = modes.omega**2 * modes.modal_mass
+
+    def highest_frequency(self) -> float:
+        """Highest frequency to resolve [Hz]: bridge modes and vehicle units on rigid track."""
+        f = float(self.ms.f.max())
+        if self.vs.n_units:
+            f = max(f, float(np.max(self.vs.frequencies_on_rigid_track())))
+        return f
+
+    def fixed_step(self, speeds: FloatArray, phi_obs: FloatArray, **options) -> PeakResult:
+        """Fixed-step solution batched over speeds (`fixed_step.fixed_step`)."""
+        return fixed_step(self, speeds, phi_obs, **options)
+
+    def ivp(self, speed: float, phi_obs: FloatArray, **options) -> PeakResult:
+        """Reference solution for one speed (`ivp.ivp`)."""
+        return ivp(self, speed, phi_obs, **options)

@@ -1,0 +1,327 @@
+"""Vehicle models of a whole train for train–bridge interaction (TBI).
+
+Every model is linear and written about static equilibrium (displacements downward, with the
+loads).  Its DOFs are split into *unit* DOFs ``y`` (bodies, bogies, sprung masses; each unit is
+one vehicle or one axle, with ``b`` DOFs) and *wheel* displacements ``u_j`` (one per axle),
+which the coupling constrains to the deck (or to rigid ground off the span).  With the
+matrices of ``derivations/vehicles.py`` partitioned accordingly::
+
+    unit u:   M_u y'' + C_u y' + K_u y + sum_{j in u} (cvec_j u_j' + kvec_j u_j) = 0
+    contact:  F_j = P_j - (m_j u_j'' + c_j u_j' + k_j u_j + cvec_j . y_u' + kvec_j . y_u)
+
+``F_j`` is the wheel–deck force (compression positive) and ``P_j`` the static axle load of the
+train (so that vanishing vehicle masses give the moving-force model exactly).
+
+Models (data from `trains.VehicleData`, per-axle primary and per-bogie secondary values):
+
+- ``MM``  moving mass: wheelset mass ``m_w`` on the deck, no suspension.
+- ``QC``  quarter car per axle: sprung mass on k, c above an unsprung mass.  From explicit
+  ``sprung_mass``/``suspension_*``/``unsprung_mass`` data, else ``m_s = m_c/4 + m_b/2`` on the
+  primary suspension with ``m_u = m_w``.
+- ``SIM`` ERRI D214 simplified interaction model per axle: half a bogie ``m_b/2`` on the primary
+  suspension; the car body's share acts as a constant force (in ``P_j``); wheelset mass
+  included unless ``sim_wheel_mass=False`` (ERRI neglected it).
+- ``RB1`` rigid car body (bounce, pitch) on one suspension layer at the axles.  From explicit
+  ``suspension_*`` data with ``car_body_mass`` (the mass carried), else bogies lumped into the
+  body (``m_c + 2 m_b``, ``J_c + 2 J_b + 2 m_b a^2``) on the primary and half the secondary
+  suspension in series per axle (an approximation, stated in the result).
+- ``RB2`` car body on two bogies on four wheelsets (10 DOF per car, 6 unit DOFs + 4 wheels).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..._generated import vehicles as _gen
+from ...errors import InvalidModelError, SolverError
+from ...trains import Train, Vehicle, VehicleData
+
+FloatArray = NDArray[np.float64]
+
+#: vehicle data of the two-layer (car body, bogies, wheelsets) description
+TWO_LAYER_FIELDS = (
+    "car_body_mass",
+    "car_body_pitch_inertia",
+    "bogie_mass",
+    "bogie_pitch_inertia",
+    "wheelset_mass",
+    "primary_stiffness",
+    "primary_damping",
+    "secondary_stiffness",
+    "secondary_damping",
+)
+
+
+@dataclass(frozen=True, eq=False)
+class VehicleSystem:
+    """The vehicle side of a coupled TBI problem (see the module docstring).
+
+    Attributes
+    ----------
+    model : str
+    axle_positions, P : (n_w,)  [m], [N]
+    m, c, k : (n_w,)  wheel mass [kg], damping [N s/m], stiffness [N/m] to its unit
+    unit_of : (n_w,) int  unit of each wheel (-1: none)
+    kvec, cvec : (n_w, b)  coupling of each wheel into its unit's DOFs [N/m], [N s/m]
+    M_u, C_u, K_u : (n_units, b, b)
+    body_dof : int or None  unit DOF whose acceleration is the car-body acceleration output
+    notes : str  approximations made in building the model
+    """
+
+    model: str
+    axle_positions: FloatArray
+    P: FloatArray
+    m: FloatArray
+    c: FloatArray
+    k: FloatArray
+    unit_of: NDArray[np.int_]
+    kvec: FloatArray
+    cvec: FloatArray
+    M_u: FloatArray
+    C_u: FloatArray
+    K_u: FloatArray
+    body_dof: int | None
+    notes: str = ""
+
+    @property
+    def n_units(self) -> int:
+        return int(self.M_u.shape[0])
+
+    @property
+    def b(self) -> int:
+        return int(self.M_u.shape[1]) if self.M_u.ndim == 3 else 0
+
+    def frequencies_on_rigid_track(self) -> FloatArray:
+        """Natural frequencies [Hz] of every unit with its wheels held fixed (rigid track)."""
+        out = []
+        for u in range(self.n_units):
+            w2 = np.linalg.eigvals(np.linalg.solve(self.M_u[u], self.K_u[u]))
+            out.append(np.sqrt(np.abs(np.sort(w2.real))) / (2 * np.pi))
+        return np.array(out)
+
+
+def _need(data: VehicleData | None, fields: tuple[str, ...], model: str, veh: Vehicle, train: str):
+    missing = [f for f in fields if data is None or getattr(data, f) is None]
+    if missing:
+        raise InvalidModelError(
+            f"model={model!r} needs vehicle data that train {train!r} does not have "
+            f"({veh.name}: {', '.join(missing)}): use MF, or give a train TOML with "
+            "[[vehicle]] tables (see README)"
+        )
+    return [getattr(data, f) for f in fields]
+
+
+def _series(x: float, y: float) -> float:
+    return 0.0 if x == 0 or y == 0 else 1.0 / (1.0 / x + 1.0 / y)
+
+
+@dataclass
+class _Assembly:
+    """Collects wheels and units vehicle by vehicle; `system` freezes them."""
+
+    train: Train
+    model: str
+    sim_wheel_mass: bool = True
+    m: FloatArray = field(init=False)
+    c: FloatArray = field(init=False)
+    k: FloatArray = field(init=False)
+    unit_of: NDArray[np.int_] = field(init=False)
+    units: list[tuple[FloatArray, FloatArray, FloatArray]] = field(default_factory=list)
+    couplings: list[tuple[int, FloatArray, FloatArray]] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        n_w = self.train.axle_positions.size
+        self.m, self.c, self.k = np.zeros(n_w), np.zeros(n_w), np.zeros(n_w)
+        self.unit_of = np.full(n_w, -1)
+
+    def need(self, data: VehicleData | None, fields: tuple[str, ...], veh: Vehicle) -> list:
+        return _need(data, fields, self.model, veh, self.train.name)
+
+    def add_unit(self, idx, Mf: FloatArray, Cf: FloatArray, Kf: FloatArray, nb: int) -> None:
+        """One unit of `nb` DOFs carried by the wheels `idx` (the trailing DOFs of the full
+        matrices, in order).  The coupled solver relies on diagonal wheel blocks and no
+        inertia coupling between unit and wheels; a derivation breaking that is an error."""
+        for Mat in (Mf, Cf, Kf):
+            w = Mat[nb:, nb:]
+            if not np.allclose(w, np.diag(np.diag(w))):  # pragma: no cover - derivation bug
+                raise SolverError(f"model={self.model!r}: wheel blocks must be diagonal")
+        if not np.allclose(Mf[:nb, nb:], 0.0):  # pragma: no cover - derivation bug
+            raise SolverError(f"model={self.model!r}: unit and wheels must not share inertia")
+        u = len(self.units)
+        self.units.append((Mf[:nb, :nb], Cf[:nb, :nb], Kf[:nb, :nb]))
+        for i, j in enumerate(idx):
+            w = nb + i
+            self.unit_of[j] = u
+            self.m[j], self.c[j], self.k[j] = Mf[w, w], Cf[w, w], Kf[w, w]
+            self.couplings.append((int(j), Kf[:nb, w], Cf[:nb, w]))
+
+    def add_axle_units(self, idx, ms: float, mu: float, kk: float, cc: float) -> None:
+        """A sprung mass `ms` on (kk, cc) above an unsprung mass `mu`, at every axle of `idx`."""
+        Mq, Cq, Kq = _gen.qc_mass(ms, mu), _gen.qc_damping(cc), _gen.qc_stiffness(kk)
+        for j in idx:
+            self.add_unit([j], Mq, Cq, Kq, 1)
+
+    def system(self, body_dof: int | None) -> VehicleSystem:
+        n_w = self.m.size
+        if self.units:
+            b = self.units[0][0].shape[0]
+            if any(M.shape[0] != b for M, _, _ in self.units):
+                raise InvalidModelError(f"model={self.model!r}: mixed unit sizes are not supported")
+            M_u, C_u, K_u = (np.array(x, dtype=float) for x in zip(*self.units, strict=True))
+        else:
+            b = 0
+            M_u = C_u = K_u = np.zeros((0, 0, 0))
+        kvec, cvec = np.zeros((n_w, b)), np.zeros((n_w, b))
+        for j, kv, cv in self.couplings:
+            kvec[j], cvec[j] = kv, cv
+        return VehicleSystem(
+            model=self.model,
+            axle_positions=np.asarray(self.train.axle_positions, dtype=float),
+            P=self.train.axle_loads.astype(float).copy(),
+            m=self.m,
+            c=self.c,
+            k=self.k,
+            unit_of=self.unit_of,
+            kvec=kvec,
+            cvec=cvec,
+            M_u=M_u,
+            C_u=C_u,
+            K_u=K_u,
+            body_dof=body_dof if self.units else None,
+            notes="; ".join(dict.fromkeys(self.notes)),
+        )
+
+
+VehicleBuilder = Callable[[_Assembly, Vehicle, NDArray[np.int_]], None]
+
+
+def _vehicle_mm(asm: _Assembly, veh: Vehicle, idx: NDArray[np.int_]) -> None:
+    """MM: the wheelset mass rides on the deck."""
+    (mw,) = asm.need(veh.data, ("wheelset_mass",), veh)
+    asm.m[idx] = mw
+
+
+def _vehicle_qc(asm: _Assembly, veh: Vehicle, idx: NDArray[np.int_]) -> None:
+    """QC: explicit single-layer data, or m_c/4 + m_b/2 on the primary suspension."""
+    d = veh.data
+    if d is not None and d.sprung_mass is not None:
+        ms, kk = asm.need(d, ("sprung_mass", "suspension_stiffness"), veh)
+        cc, mu = d.suspension_damping or 0.0, d.unsprung_mass or 0.0
+    else:
+        fields_ = ("car_body_mass", "bogie_mass", "wheelset_mass", "primary_stiffness")
+        mc, mb, mw, kk, cc = asm.need(d, fields_ + ("primary_damping",), veh)
+        ms, mu = mc / 4 + mb / 2, mw
+    asm.add_axle_units(idx, ms, mu, kk, cc)
+
+
+def _vehicle_sim(asm: _Assembly, veh: Vehicle, idx: NDArray[np.int_]) -> None:
+    """SIM (ERRI D214): half a bogie on the primary suspension; the car body is a constant force."""
+    fields_ = ("bogie_mass", "wheelset_mass", "primary_stiffness", "primary_damping")
+    mb, mw, kk, cc = asm.need(veh.data, fields_, veh)
+    asm.add_axle_units(idx, mb / 2, mw if asm.sim_wheel_mass else 0.0, kk, cc)
+
+
+def _car_offsets(asm: _Assembly, idx: NDArray[np.int_]) -> tuple[FloatArray, FloatArray]:
+    """Axle positions of a car and their offsets ahead of the car centre [m]."""
+    pos = asm.train.axle_positions[idx]
+    return pos, 0.5 * (pos[0] + pos[-1]) - pos
+
+
+def _rb1_from_two_layer(asm: _Assembly, veh: Vehicle, pos: FloatArray):
+    """RB1 data from two-layer data: bogies lumped into the body, primary and half the
+    secondary suspension in series per axle (an approximation, recorded in the notes)."""
+    mc0, Jc0, mb, Jb, mw, kp, cp, ks, cs = asm.need(veh.data, TWO_LAYER_FIELDS, veh)
+    half = 0.5 * (0.5 * (pos[-1] + pos[-2]) - 0.5 * (pos[0] + pos[1])) if pos.size == 4 else 0.0
+    asm.notes.append(
+        "RB1 from two-layer data: bogies lumped into the car body, primary and half the "
+        "secondary suspension in series per axle (approximation)"
+    )
+    mc, Jc = mc0 + 2 * mb, Jc0 + 2 * Jb + 2 * mb * half**2
+    return mc, Jc, mw, _series(kp, ks / 2), _series(cp, cs / 2)
+
+
+def _vehicle_rb1(asm: _Assembly, veh: Vehicle, idx: NDArray[np.int_]) -> None:
+    """RB1: rigid car body (bounce, pitch) on one suspension layer at its 2 or 4 axles."""
+    if veh.n_axles not in (2, 4):
+        raise InvalidModelError(
+            f"model='RB1': vehicle {veh.name!r} of train {asm.train.name!r} has "
+            f"{veh.n_axles} axles: RB1 is derived for 2- and 4-axle vehicles"
+        )
+    pos, e = _car_offsets(asm, idx)
+    d = veh.data
+    if d is not None and d.suspension_stiffness is not None:
+        fields_ = ("car_body_mass", "car_body_pitch_inertia", "wheelset_mass")
+        mc, Jc, mw, kk = asm.need(d, fields_ + ("suspension_stiffness",), veh)
+        cc = d.suspension_damping or 0.0
+    else:
+        mc, Jc, mw, kk, cc = _rb1_from_two_layer(asm, veh, pos)
+    n = veh.n_axles
+    mass, damping, stiffness = _RB1_MATRICES[n]
+    asm.add_unit(idx, mass(mc, Jc, mw), damping(cc, *e), stiffness(kk, *e), 2)
+
+
+_RB1_MATRICES = {
+    2: (_gen.rb1_2_mass, _gen.rb1_2_damping, _gen.rb1_2_stiffness),
+    4: (_gen.rb1_4_mass, _gen.rb1_4_damping, _gen.rb1_4_stiffness),
+}
+
+
+def _vehicle_rb2(asm: _Assembly, veh: Vehicle, idx: NDArray[np.int_]) -> None:
+    """RB2: car body on two bogies on four wheelsets (6 unit DOFs + 4 wheels)."""
+    if veh.n_axles != 4:
+        raise InvalidModelError(
+            f"model='RB2': vehicle {veh.name!r} of train {asm.train.name!r} has "
+            f"{veh.n_axles} axles: RB2 needs conventional 4-axle cars on two bogies"
+        )
+    mc, Jc, mb, Jb, mw, kp, cp, ks, cs = asm.need(veh.data, TWO_LAYER_FIELDS, veh)
+    pos, _ = _car_offsets(asm, idx)
+    b1, b2 = 0.5 * (pos[0] + pos[1]), 0.5 * (pos[2] + pos[3])
+    a, dd = 0.5 * (b2 - b1), 0.5 * (pos[1] - pos[0])
+    centre = 0.5 * (pos[0] + pos[-1])
+    if abs(0.5 * (pos[3] - pos[2]) - dd) > 1e-6 or abs(centre - 0.5 * (b1 + b2)) > 1e-6:
+        raise InvalidModelError(
+            f"model='RB2': vehicle {veh.name!r}: both bogies must have the same axle "
+            "base and be symmetric about the car centre"
+        )
+    Mf = _gen.rb2_mass(mc, Jc, mb, Jb, mw)
+    asm.add_unit(idx, Mf, _gen.rb2_damping(cp, cs, a, dd), _gen.rb2_stiffness(kp, ks, a, dd), 6)
+
+
+#: per-vehicle builders of the interaction models (the load-model registry points here)
+VEHICLE_BUILDERS: dict[str, VehicleBuilder] = {
+    "MM": _vehicle_mm,
+    "QC": _vehicle_qc,
+    "SIM": _vehicle_sim,
+    "RB1": _vehicle_rb1,
+    "RB2": _vehicle_rb2,
+}
+
+
+def assemble(
+    train: Train, model: str, builder: VehicleBuilder, body_dof: int | None, sim_wheel_mass: bool
+) -> VehicleSystem:
+    """Run `builder` over the vehicles of `train`, front to rear, and freeze the system.
+
+    Raises
+    ------
+    InvalidModelError
+        If a vehicle lacks the data the model needs (the message lists them), or (RB1, RB2)
+        a vehicle has a number of axles the model is not derived for.
+    """
+    asm = _Assembly(train, model, sim_wheel_mass)
+    j0 = 0
+    for veh in train.vehicles:
+        builder(asm, veh, np.arange(j0, j0 + veh.n_axles))
+        j0 += veh.n_axles
+    return asm.system(body_dof)
+
+
+def rb2_car_frequencies(data: VehicleData, axle_positions: FloatArray) -> FloatArray:
+    """Eigenfrequencies [Hz] of one RB2 car on rigid track (wheels fixed), ascending."""
+    tr = Train("car", (Vehicle("car", axle_positions - axle_positions[0], np.full(4, 1e5), data),))
+    return assemble(tr, "RB2", _vehicle_rb2, 0, True).frequencies_on_rigid_track()[0]

@@ -1,0 +1,370 @@
+"""Additional damping: calibrate a moving-force (MF) model with zeta + dzeta against TBI.
+
+ERRI D214 (1999) replaced train–bridge interaction by a fictitious extra damping dzeta of the
+MF model, calibrated so that the MF model's *highest resonance peak in 150–350 km/h* equals the
+interaction model's (SIM), and fitted the EN 1991-2 curve dzeta(L) to such results.  This
+module does the calibration for any bridge, train and interaction model:
+
+- ``criterion="highest-peak"``: ERRI's definition; the peaks may occur at different speeds.
+- ``criterion="per-resonance"``: one dzeta per resonance order k (v_k = d f1 / k in the band,
+  d the train's characteristic length), each matching the peak inside a window around v_k.
+- ``criterion="envelope"``: least squares between the two envelopes over the band.
+
+dzeta enters every mode (like `zeta_add`).  Cases without a resonance peak in the band (the
+MF maximum at a band edge or not within 5 % of any d f_n / k, n <= 3, k <= 10) are flagged and
+get no dzeta (ERRI judged them unrepresentative).  A TBI peak *above* MF gives a negative dzeta,
+reported as such (bounded below by -zeta: the total damping stays >= 0).  The inner loop uses
+the exact MF solver, so a fit costs little more than the TBI sweep.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy import optimize
+
+from ..analysis import sweep
+from ..bridges import Bridge, load_bridge
+from ..codes.erri_d214 import band_speeds
+from ..errors import bad_value
+from ..trains import Train, TrainSet, characteristic_length, load_train
+from ..units import KMH_PER_MS
+
+FloatArray = NDArray[np.float64]
+CRITERIA = ("highest-peak", "per-resonance", "envelope")
+RESONANCE_TOL = 0.05  # relative distance of a peak to d f1 / k to call it a resonance
+MAX_ORDER = 10
+
+
+@dataclass(frozen=True)
+class ResonanceFit:
+    """Calibration of one resonance order k (criterion ``"per-resonance"``)."""
+
+    k: int
+    speed: float  # d f1 / k [m/s]
+    delta_zeta: float  # [-]; nan when the window holds no resonance peak
+    peak_mf: float
+    peak_tbi: float
+    peak_mf_fitted: float
+    residual: float
+    resonance_in_band: bool
+
+
+@dataclass(frozen=True, eq=False)
+class DampingFit:
+    """Result of `fit_additional_damping`.
+
+    Attributes
+    ----------
+    delta_zeta : float
+        Additional damping [-] (fraction; nan if the case is excluded).
+    model, criterion : str
+    zeta : float
+        Structural damping of the bridge (first mode) [-].
+    peak_mf, peak_tbi, peak_mf_fitted : float
+        Highest envelope values in the band [m/s^2]: MF at zeta, TBI, MF at zeta + dzeta.
+    critical_speed_mf, critical_speed_tbi, critical_speed_fitted : float
+        Speeds of those peaks [m/s].
+    residual : float
+        (peak_mf_fitted - peak_tbi) / peak_tbi for the peak criteria, RMS relative misfit of
+        the envelopes for ``"envelope"`` [-].
+    resonance_in_band : bool
+        False when ERRI would have excluded the case (no resonance peak in the band).
+    resonance_order : int or None
+        k of v = d f_n / k nearest to the MF critical speed.
+    resonance_mode : int or None
+        n of that resonance (first three modes tested; 1 for most simply supported spans).
+    characteristic_length : float
+        d [m].
+    per_resonance : tuple of ResonanceFit
+    speeds : ndarray
+        The band [m/s].
+    envelope_mf, envelope_tbi, envelope_fitted : ndarray
+        Envelopes over the band [m/s^2].
+    message : str
+    """
+
+    delta_zeta: float
+    model: str
+    criterion: str
+    zeta: float
+    peak_mf: float
+    peak_tbi: float
+    peak_mf_fitted: float
+    critical_speed_mf: float
+    critical_speed_tbi: float
+    critical_speed_fitted: float
+    residual: float
+    resonance_in_band: bool
+    resonance_order: int | None
+    resonance_mode: int | None
+    characteristic_length: float
+    speeds: FloatArray
+    envelope_mf: FloatArray
+    envelope_tbi: FloatArray
+    envelope_fitted: FloatArray
+    per_resonance: tuple[ResonanceFit, ...] = ()
+    message: str = "ok"
+    n_mf_evaluations: int = field(default=0)
+
+    @property
+    def delta_zeta_percent(self) -> float:
+        """Additional damping [%]."""
+        return 100.0 * self.delta_zeta
+
+    def to_dict(self) -> dict:
+        """The `fit-damping --json` document (km/h, m/s^2, %)."""
+        doc = {
+            "delta_zeta_percent": _num(self.delta_zeta_percent),
+            "model": self.model,
+            "criterion": self.criterion,
+            "zeta_percent": 100.0 * self.zeta,
+            "peak_mf_ms2": self.peak_mf,
+            "peak_tbi_ms2": self.peak_tbi,
+            "peak_mf_fitted_ms2": _num(self.peak_mf_fitted),
+            "critical_speed_kmh": self.critical_speed_mf * KMH_PER_MS,
+            "critical_speed_tbi_kmh": self.critical_speed_tbi * KMH_PER_MS,
+            "critical_speed_fitted_kmh": _num(self.critical_speed_fitted * KMH_PER_MS),
+            "residual": _num(self.residual),
+            "resonance_in_band": self.resonance_in_band,
+            "resonance_order": self.resonance_order,
+            "resonance_mode": self.resonance_mode,
+            "characteristic_length_m": self.characteristic_length,
+            "message": self.message,
+        }
+        if self.criterion == "per-resonance":
+            doc["per_resonance"] = [
+                {
+                    "k": r.k,
+                    "speed_kmh": r.speed * KMH_PER_MS,
+                    "delta_zeta_percent": _num(100.0 * r.delta_zeta),
+                    "peak_mf_ms2": r.peak_mf,
+                    "peak_tbi_ms2": r.peak_tbi,
+                    "peak_mf_fitted_ms2": _num(r.peak_mf_fitted),
+                    "residual": _num(r.residual),
+                    "resonance_in_band": r.resonance_in_band,
+                }
+                for r in self.per_resonance
+            ]
+        return doc
+
+
+def _num(x: float) -> float | None:
+    return None if x is None or not math.isfinite(x) else float(x)
+
+
+def _nearest_order(v: float, d: float, f1: float) -> tuple[int, float]:
+    k = max(1, int(round(d * f1 / v)))
+    ks = [kk for kk in (k - 1, k, k + 1) if 1 <= kk]
+    best = min(ks, key=lambda kk: abs(d * f1 / kk - v))
+    return best, abs(d * f1 / best - v) / v
+
+
+def _is_interior_peak(env: FloatArray, i: int) -> bool:
+    return 0 < i < env.size - 1 and env[i] >= env[i - 1] and env[i] >= env[i + 1]
+
+
+class _MF:
+    """MF envelopes at zeta + dzeta, cached (the inner loop of every fit)."""
+
+    def __init__(self, bridge, train, speeds, kwargs):
+        self.bridge, self.train, self.speeds, self.kwargs = bridge, train, speeds, kwargs
+        self.cache: dict[float, FloatArray] = {}
+
+    def __call__(self, dz: float) -> FloatArray:
+        key = round(float(dz), 14)
+        if key not in self.cache:
+            # negative dzeta lowers every modal damping ratio (kept >= 0)
+            self.cache[key] = _mf_envelope(self.bridge, self.train, self.speeds, key, self.kwargs)
+        return self.cache[key]
+
+
+def _mf_envelope(bridge, train, speeds, dz, kwargs):
+    b = bridge if dz >= 0 else bridge.with_damping(max(bridge.damping_ratio + dz, 0.0))
+    za = dz if dz >= 0 else 0.0
+    return sweep(b, train, speeds, models=("MF",), zeta_add=za, **kwargs).envelope("MF")
+
+
+def _solve_peak(mf: _MF, target: float, sel: slice | NDArray, lo: float, hi: float, rtol: float):
+    """dzeta in [lo, hi] with max MF envelope over `sel` equal to `target`."""
+
+    def g(dz):
+        return float(mf(dz)[sel].max()) - target
+
+    g_lo, g_hi = g(lo), g(hi)
+    if g_lo < 0:  # even the least damping gives less than the target
+        return lo, g_lo
+    if g_hi > 0:
+        return hi, g_hi
+    dz = optimize.brentq(g, lo, hi, xtol=1e-7, rtol=rtol, maxiter=60)
+    return dz, g(dz)
+
+
+def fit_additional_damping(
+    bridge: Bridge | str,
+    train: Train | str,
+    model: str = "SIM",
+    speeds: ArrayLike | None = None,
+    criterion: str = "highest-peak",
+    *,
+    tbi_envelope: ArrayLike | None = None,
+    max_delta_zeta: float = 0.2,
+    **kwargs,
+) -> DampingFit:
+    """The additional damping dzeta for which MF with zeta + dzeta reproduces `model`.
+
+    Parameters
+    ----------
+    bridge : bridge, name or TOML path
+        The bridge (its damping is the structural zeta).
+    train : Train, name or path
+        One train with the vehicle data `model` needs.
+    model : str
+        Interaction model (``"SIM"`` as ERRI D214, or ``"RB2"``, ...).
+    speeds : array_like, optional
+        Speed band [m/s]; default 150:350:1 km/h (ERRI D214).
+    criterion : str
+        ``"highest-peak"``, ``"per-resonance"`` or ``"envelope"`` (see module docstring).
+    tbi_envelope : array_like, optional
+        A precomputed TBI envelope over `speeds` [m/s^2] (skips the TBI sweep; used by the
+        curve regeneration and the tests).
+    max_delta_zeta : float
+        Upper bound of the search [-].
+    **kwargs
+        Passed to `sweep` (``n_modes``, ``fmax``, ``points``, ``deck_max``, ...).
+
+    Returns
+    -------
+    DampingFit
+    """
+    if criterion not in CRITERIA:
+        raise bad_value("criterion", criterion, f"use one of {', '.join(CRITERIA)}")
+    br = load_bridge(bridge)
+    tr = load_train(train)
+    if isinstance(tr, TrainSet):
+        raise bad_value("train", tr.name, "fit one train at a time: " + ", ".join(tr.names))
+    v = band_speeds() if speeds is None else np.asarray(speeds, dtype=float)
+    if v.size < 3:
+        raise bad_value("speeds", v.size, "give at least 3 speeds spanning the resonance")
+    ms = br.modes(kwargs.get("n_modes"), kwargs.get("fmax"))
+    f1 = float(ms.f[0])
+    zeta = float(br.damping_ratio)
+    d = characteristic_length(tr)
+    if tbi_envelope is None:
+        env_tbi = sweep(br, tr, v, models=(model,), **kwargs).envelope(model)
+    else:
+        env_tbi = np.asarray(tbi_envelope, dtype=float)
+        if env_tbi.shape != v.shape:
+            raise bad_value("tbi_envelope", env_tbi.shape, f"give one value per speed ({v.size})")
+    mf = _MF(br, tr, v, kwargs)
+    env_mf = mf(0.0)
+    lo, hi = -zeta, float(max_delta_zeta)
+    i_mf = int(np.argmax(env_mf))
+    # resonance of any of the first three modes: v = d f_n / k
+    cands = [(*_nearest_order(v[i_mf], d, float(fn)), n + 1) for n, fn in enumerate(ms.f[:3])]
+    k_mf, dist, mode_mf = min(cands, key=lambda c: c[1])
+    in_band = _is_interior_peak(env_mf, i_mf) and dist <= RESONANCE_TOL and k_mf <= MAX_ORDER
+    per: list[ResonanceFit] = []
+    message = "ok"
+    dz = float("nan")
+    residual = float("nan")
+    if criterion == "highest-peak":
+        if in_band:
+            dz, _ = _solve_peak(mf, float(env_tbi.max()), slice(None), lo, hi, 1e-6)
+            residual = float(mf(dz).max()) / float(env_tbi.max()) - 1.0
+        else:
+            message = (
+                "no resonance peak in the band (MF maximum at a band edge or not near d f_n/k): "
+                "excluded, as in ERRI D214"
+            )
+    elif criterion == "envelope":
+
+        def misfit(x):
+            return float(np.sqrt(np.mean((mf(x) / env_tbi - 1.0) ** 2)))
+
+        res = optimize.minimize_scalar(
+            misfit, bounds=(lo, hi), method="bounded", options={"xatol": 1e-6}
+        )
+        dz, residual = float(res.x), float(res.fun)
+        if not in_band:
+            message = "no resonance peak in the band: the envelope fit is dominated by off-resonance speeds"
+    else:  # per-resonance
+        ks = [k for k in range(1, MAX_ORDER + 1) if v[0] <= d * f1 / k <= v[-1]]
+        for k in ks:
+            vk = d * f1 / k
+            # window: halfway to the neighbouring orders
+            w_lo = 0.5 * (vk + d * f1 / (k + 1))
+            w_hi = 0.5 * (vk + d * f1 / (k - 1)) if k > 1 else v[-1]
+            sel = np.nonzero((v >= w_lo) & (v <= w_hi))[0]
+            if sel.size < 3:
+                continue
+            j = int(sel[np.argmax(env_mf[sel])])
+            ok = _is_interior_peak(env_mf, j) and sel[0] < j < sel[-1]
+            if ok:
+                dzk, _ = _solve_peak(mf, float(env_tbi[sel].max()), sel, lo, hi, 1e-6)
+                fitted = float(mf(dzk)[sel].max())
+                per.append(
+                    ResonanceFit(
+                        k,
+                        vk,
+                        dzk,
+                        float(env_mf[sel].max()),
+                        float(env_tbi[sel].max()),
+                        fitted,
+                        fitted / float(env_tbi[sel].max()) - 1.0,
+                        True,
+                    )
+                )
+            else:
+                per.append(
+                    ResonanceFit(
+                        k,
+                        vk,
+                        float("nan"),
+                        float(env_mf[sel].max()),
+                        float(env_tbi[sel].max()),
+                        float("nan"),
+                        float("nan"),
+                        False,
+                    )
+                )
+        good = [r for r in per if r.resonance_in_band]
+        if good:  # the order holding the highest MF peak stands for the case
+            top = max(good, key=lambda r: r.peak_mf)
+            dz, residual = top.delta_zeta, top.residual
+        else:
+            message = "no resonance peak inside any window d f1/k: excluded"
+    if math.isfinite(dz) and (dz <= lo + 1e-9 or dz >= hi - 1e-9):
+        message = f"dzeta at the search bound ({100 * dz:.3g} %): the TBI peak is out of reach"
+    env_fit = mf(dz) if math.isfinite(dz) else np.full_like(v, np.nan)
+    if math.isfinite(dz) and dz < 0 and message == "ok":
+        message = "TBI peak above MF: negative additional damping"
+    return DampingFit(
+        delta_zeta=dz,
+        model=model.upper(),
+        criterion=criterion,
+        zeta=zeta,
+        peak_mf=float(env_mf.max()),
+        peak_tbi=float(env_tbi.max()),
+        peak_mf_fitted=float(np.nanmax(env_fit)) if math.isfinite(dz) else float("nan"),
+        critical_speed_mf=float(v[i_mf]),
+        critical_speed_tbi=float(v[int(np.argmax(env_tbi))]),
+        critical_speed_fitted=float(v[int(np.nanargmax(env_fit))])
+        if math.isfinite(dz)
+        else float("nan"),
+        residual=residual,
+        resonance_in_band=bool(in_band),
+        resonance_order=int(k_mf),
+        resonance_mode=int(mode_mf),
+        characteristic_length=d,
+        speeds=v,
+        envelope_mf=env_mf,
+        envelope_tbi=env_tbi,
+        envelope_fitted=env_fit,
+        per_resonance=tuple(per),
+        message=message,
+        n_mf_evaluations=len(mf.cache),
+    )

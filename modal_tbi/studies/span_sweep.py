@@ -1,0 +1,102 @@
+"""ERRI-style span sweeps: one simply supported bridge per span, peaks per load model.
+
+f1 of each span is the geometric mean of the EN 1991-2 first-frequency limits and the damping
+the EN lower bound of the bridge type; the rows hold the peaks over the speed band and the
+reduction of every interaction model against MF.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..analysis import sweep
+from ..codes import en1991_2 as ec
+from ..codes.erri_d214 import band_speeds
+from ..errors import bad_value
+from ..units import KMH_PER_MS
+from .damping_curve import _beam
+from .runner import run_tasks
+
+__all__ = ["span_sweep", "write_span_rows"]
+
+
+def span_sweep(
+    spans: Sequence[float],
+    train: str = "ICE2",
+    models: Sequence[str] = ("MF", "SIM"),
+    speeds: Sequence[float] | None = None,
+    bridge_type: str = "prestressed-concrete",
+    mass_per_length: float = 15_000.0,
+    **run_kwargs,
+) -> list[dict[str, Any]]:
+    """ERRI-style span sweep: one bridge per span (f1 at the geometric mean of the EN limits).
+
+    Returns one row per span: span, f1, peak acceleration and displacement per model over the
+    band, and the reduction of each TBI model against MF.
+    """
+    bridges = []
+    for L in spans:
+        lo, up = ec.first_frequency_limits_hz(L)
+        f1 = math.sqrt(lo * up)
+        EI = mass_per_length * (2 * math.pi * f1 * L**2 / math.pi**2) ** 2
+        bridges.append(
+            {
+                "name": f"SS L={L:g}",
+                "span_m": float(L),
+                "EI_Nm2": EI,
+                "mass_kg_per_m": mass_per_length,
+                "damping_percent": ec.lower_bound_damping_percent(L, bridge_type),
+                "f1_hz": f1,
+            }
+        )
+    v = band_speeds() if speeds is None else np.asarray(speeds, dtype=float)
+    tasks = [
+        {
+            "key": f"{b['name']}|{train}|{','.join(models)}",
+            "bridge": b,
+            "train": train,
+            "models": list(models),
+            "speeds": v.tolist(),
+        }
+        for b in bridges
+    ]
+    return run_tasks(tasks, _span_task, **run_kwargs)
+
+
+def _span_task(task: dict[str, Any]) -> dict[str, Any]:
+    b = task["bridge"]
+    r = sweep(
+        _beam(b), task["train"], np.asarray(task["speeds"]), models=tuple(task["models"]), workers=1
+    )
+    row = {"key": task["key"], "span_m": b["span_m"], "f1_hz": b["f1_hz"], "train": task["train"]}
+    for m in r.models:
+        row[f"{m}_peak_acc_ms2"] = r.peak(m)
+        row[f"{m}_peak_disp_m"] = r.peak(m, "displacement")
+        row[f"{m}_critical_speed_kmh"] = r.critical_speed(m) * KMH_PER_MS
+        if m != "MF" and "MF" in r.models:
+            row[f"{m}_reduction_vs_mf"] = 1 - r.peak(m) / r.peak("MF")
+    return row
+
+
+def write_span_rows(rows: list[dict[str, Any]], path: str | Path) -> Path:
+    """Write span-sweep rows by extension: ``.csv`` (one row per span) or ``.json``."""
+    out = Path(path)
+    if out.suffix.lower() == ".csv":
+        with out.open("w", newline="") as fh:
+            w = csv.DictWriter(
+                fh, fieldnames=[k for k in rows[0] if k != "key"], extrasaction="ignore"
+            )
+            w.writeheader()
+            w.writerows(rows)
+    elif out.suffix.lower() == ".json":
+        out.write_text(json.dumps(rows, indent=1, default=float))
+    else:
+        raise bad_value("--out", str(out), "use a .csv or .json file")
+    return out

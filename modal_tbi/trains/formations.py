@@ -1,0 +1,283 @@
+"""Formation rules: how a train's axles follow from its data (HSLM-A, ICE 2, Eurostar, regular).
+
+The rules live here; every number (axle gaps, loads, vehicle data) is read from the TOML files
+in ``modal_tbi/data/trains/`` with its source.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from .._validate import check_int
+from ..errors import bad_value
+from ..units import KN, G
+from .io import DATA_DIR, catalogue_file, num, num_list, vehicle_data
+from .model import Train, TrainSet, VehicleData, build_train
+
+# --------------------------------------------------------------------------------------------
+# HSLM-A
+# --------------------------------------------------------------------------------------------
+
+
+def _hslm_rows() -> dict[int, dict[str, Any]]:
+    cat = catalogue_file("hslm_a.toml")
+    rows = {}
+    for row in cat["trains"]:
+        k = int(str(row["name"]).upper().removeprefix("HSLM-A"))
+        rows[k] = row
+    return rows
+
+
+def hslm_a(k: int) -> Train:
+    """HSLM-A universal train ``A<k>`` of EN 1991-2 (Fig. 6.12, Table 6.3).
+
+    Parameters
+    ----------
+    k : int
+        Train number, 1 to 10.
+
+    Returns
+    -------
+    Train
+        ``2N + 14`` axles, all carrying P.  Vehicles: ``"power car"`` (4 axles),
+        ``"end coach bogie"`` and ``"Jacobs bogie"`` (2 axles each), front to rear.
+
+    Notes
+    -----
+    Axle gaps front to rear: power car 3, 11, 3; 3.525 to the end coach; end-coach bogie d;
+    ``D - 1.5 d - 1.7625`` to the first of N + 1 Jacobs bogies (spacing d, centres D apart);
+    ``D - 1.5 d - 1.7625``, the rear end-coach bogie d, 3.525 and the rear power car 3, 11, 3.
+    """
+    k = check_int(k, "k", 1, 10, "choose an HSLM-A train from 1 to 10")
+    cat = catalogue_file("hslm_a.toml")
+    where = str(DATA_DIR / "hslm_a.toml")
+    row = _hslm_rows()[k]
+    n = int(row["N"])
+    D = num(row, "D_m", where)
+    d = num(row, "d_m", where)
+    load = num(row, "P_kN", where) * KN
+    pc = num_list(cat, "power_car_axle_positions_m", where)
+    gap_pc = num(cat, "power_car_to_end_coach_m", where)
+    c = num(cat, "end_coach_constant_m", where)
+    to_jacobs = D - 1.5 * d - c
+
+    groups: list[tuple[str, Any, Any, VehicleData | None]] = [("power car", pc, load, None)]
+    x = pc[-1] + gap_pc
+    groups.append(("end coach bogie", [x, x + d], load, None))
+    x = x + d + to_jacobs
+    for j in range(n + 1):
+        groups.append(("Jacobs bogie", [x + j * D, x + j * D + d], load, None))
+    x = x + n * D + d + to_jacobs
+    groups.append(("end coach bogie", [x, x + d], load, None))
+    x = x + d + gap_pc
+    groups.append(("power car", x + (pc[-1] - pc[::-1]), load, None))
+    notes = f"N = {n} coaches, D = {D:g} m, d = {d:g} m, P = {load / KN:g} kN"
+    return build_train(f"HSLM-A{k}", groups, source=str(cat["source"]), notes=notes)
+
+
+def hslm_a_set() -> TrainSet:
+    """The ten HSLM-A trains as one `TrainSet` named ``"HSLM-A"`` (EN 1991-2, 6.4.6.1.1)."""
+    source = str(catalogue_file("hslm_a.toml")["source"])
+    return TrainSet("HSLM-A", tuple(hslm_a(k) for k in range(1, 11)), source=source)
+
+
+# --------------------------------------------------------------------------------------------
+# ICE 2
+# --------------------------------------------------------------------------------------------
+
+
+def ice2(n_carriages: int = 12, power_cars: bool = True) -> Train:
+    """ICE 2 high-speed train: 2 power cars and `n_carriages` carriages.
+
+    Parameters
+    ----------
+    n_carriages : int
+        Number of carriages, >= 1 (12 in ERRI D214; 24 is also used in the literature).
+    power_cars : bool
+        If False, only the carriages (first carriage axle at 0).
+
+    Returns
+    -------
+    Train
+        Power car axles at 0, 3.00, 11.46, 14.46 m (196 kN); 4.85 m to the first carriage axle;
+        carriage axles at 19.31, 21.81, 38.31, 40.81 + 26.4 k m (112 kN); rear power car
+        mirrored.  Vehicles ``"power car"`` and ``"carriage"`` with their `VehicleData`
+        (ERRI D214 via Arvidsson 2014; k_p, c_p per axle, k_s, c_s per bogie).
+    """
+    n = check_int(n_carriages, "n_carriages", 1, None, "give a whole number of carriages >= 1")
+    cat = catalogue_file("ice2.toml")
+    where = str(DATA_DIR / "ice2.toml")
+    pc_t, car_t = cat["power_car"], cat["carriage"]
+    pc_pos = num_list(pc_t, "axle_positions_m", where)
+    pc_load = num(pc_t, "axle_load_kN", where) * KN
+    gap = num(pc_t, "gap_to_carriage_m", where)
+    pc_data = vehicle_data(pc_t["vehicle"], where + " [power_car.vehicle]")
+    car_pos = num_list(car_t, "axle_positions_m", where)
+    car_load = num(car_t, "axle_load_kN", where) * KN
+    repeat = num(car_t, "repeat_m", where)
+    car_data = vehicle_data(car_t["vehicle"], where + " [carriage.vehicle]")
+
+    groups: list[tuple[str, Any, Any, VehicleData | None]] = []
+    x0 = 0.0
+    if power_cars:
+        groups.append(("power car", pc_pos, pc_load, pc_data))
+        x0 = pc_pos[-1] + gap
+    for k in range(n):
+        groups.append(("carriage", x0 + k * repeat + car_pos, car_load, car_data))
+    if power_cars:
+        start = x0 + (n - 1) * repeat + car_pos[-1] + gap
+        groups.append(("power car", start + (pc_pos[-1] - pc_pos[::-1]), pc_load, pc_data))
+
+    if power_cars and n == 12:
+        name = "ICE2"
+    elif power_cars and n == 24:
+        name = "ICE2-24"
+    elif not power_cars and n == 12:
+        name = "ICE2-carriages"
+    else:
+        name = f"ICE2 ({n} carriages{'' if power_cars else ', no power cars'})"
+    return build_train(name, groups, source=str(cat["source"]))
+
+
+# --------------------------------------------------------------------------------------------
+# Eurostar
+# --------------------------------------------------------------------------------------------
+
+
+def eurostar() -> Train:
+    """Eurostar (Class 373 "Three Capitals"): APPROXIMATE axle list from public geometry.
+
+    Returns
+    -------
+    Train
+        48 axles: power car (bogie pivots 14.0 m, axle base 3.0 m), two half-sets of 9
+        articulated trailers on 10 bogies each (pivots 18.70 m apart), power car; all axle
+        loads 166.77 kN (17 t).  ``approximate`` is True and ``notes`` lists every
+        approximation (the power-car-to-trailer gap and the split gap are not published values).
+    """
+    cat = catalogue_file("eurostar.toml")
+    where = str(DATA_DIR / "eurostar.toml")
+    pc_t, tr_t, veh_t = cat["power_car"], cat["trailers"], cat["vehicle"]
+    pc_pos = num_list(pc_t, "axle_positions_m", where)
+    pc_load = num(pc_t, "axle_load_kN", where) * KN
+    n_bogies = int(num(tr_t, "bogies_per_half_set", where))
+    pitch = num(tr_t, "pivot_pitch_m", where)
+    base = num(tr_t, "axle_base_m", where)
+    tr_load = num(tr_t, "axle_load_kN", where) * KN
+    pc_gap = num(tr_t, "power_car_to_trailer_pivot_m", where)
+    split = num(tr_t, "split_pivot_gap_m", where)
+    data = {key: vehicle_data(veh_t[key], f"{where} [vehicle.{key}]") for key in veh_t}
+
+    first_pivot = 0.5 * (pc_pos[-2] + pc_pos[-1]) + pc_gap
+    half: list[tuple[str, Any, Any, VehicleData | None]] = [
+        ("power car", pc_pos, pc_load, data["power_car"])
+    ]
+    for k in range(n_bogies):
+        pivot = first_pivot + k * pitch
+        if k == 0:
+            label, vdata = "trailer end bogie (MS, motor)", data["ec1"]
+        elif k == n_bogies - 1:
+            label, vdata = "trailer end bogie (TBF)", data["ec9"]
+        else:
+            label, vdata = "Jacobs bogie", data["ec2_ec8"]
+        half.append((label, [pivot - 0.5 * base, pivot + 0.5 * base], tr_load, vdata))
+    centre = first_pivot + (n_bogies - 1) * pitch + 0.5 * split
+    mirrored = [
+        (label, (2.0 * centre - np.asarray(pos, dtype=float))[::-1], load, vdata)
+        for label, pos, load, vdata in reversed(half)
+    ]
+    return build_train(
+        str(cat["name"]),
+        half + mirrored,
+        source=str(cat["source"]),
+        notes=str(cat["notes"]),
+        approximate=bool(cat.get("approximate", True)),
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# Regular train
+# --------------------------------------------------------------------------------------------
+
+
+def yang_wu_vehicle() -> Train:
+    """The sprung-mass benchmark vehicle of Yang & Wu (2001): one axle, for the QC model.
+
+    Sprung mass 5750 kg on a spring of 1595 kN/m, no damping, no wheel (unsprung) mass; the
+    static axle load is the weight 5750 kg x 9.81 m/s^2.
+
+    Returns
+    -------
+    Train
+        Named ``"yang-wu-2001-vehicle"``.
+    """
+    data = VehicleData(
+        sprung_mass=5750.0,
+        unsprung_mass=0.0,
+        suspension_stiffness=1595e3,
+        suspension_damping=0.0,
+        source=YANG_WU_SOURCE,
+    )
+    return build_train(
+        "yang-wu-2001-vehicle",
+        [("sprung mass", [0.0], np.array([5750.0 * G]), data)],
+        source=YANG_WU_SOURCE,
+    )
+
+
+YANG_WU_SOURCE = (
+    "Yang Y.B., Wu Y.S. (2001), A versatile element for analyzing vehicle-bridge interaction "
+    "response, Eng. Struct. 23, 452-469"
+)
+
+
+def regular_train(n_axles: int, spacing: float, load: float, name: str | None = None) -> Train:
+    """A train of equal, equally spaced axles.
+
+    Parameters
+    ----------
+    n_axles : int
+        Number of axles, >= 1.
+    spacing : float
+        Axle spacing [m], > 0.
+    load : float
+        Axle load [N], > 0.
+    name : str or None
+        Name; default ``"regular:N,d,P"`` with P in kN.
+
+    Returns
+    -------
+    Train
+        Axles at ``0, d, 2d, ...``; one vehicle ``"axle"`` per axle, no vehicle data.
+    """
+    n = check_int(n_axles, "n_axles", 1, None, "give a whole number of axles >= 1")
+    for parameter, value, unit in (("spacing", spacing, "m"), ("load", load, "N")):
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
+            raise bad_value(parameter, value, f"give a positive number in {unit}")
+        if not math.isfinite(float(value)) or float(value) <= 0.0:
+            raise bad_value(parameter, value, f"the {parameter} must be finite and > 0 {unit}")
+    d, p = float(spacing), float(load)
+    if name is None:
+        name = f"regular:{n},{d:g},{p / KN:g}"
+    groups = [("axle", [j * d], p, None) for j in range(n)]
+    return build_train(
+        name, groups, notes=f"{n} axles of {p / KN:g} kN every {d:g} m (regular train)"
+    )
+
+
+def parse_regular(text: str, spec: str) -> Train:
+    """Parse the ``N,d,P`` part of ``regular:N,d,P`` (P in kN)."""
+    fix = "write regular:N,d,P with N axles (whole number), spacing d in m, load P in kN"
+    parts = [s.strip() for s in spec.split(",")]
+    if len(parts) != 3:
+        raise bad_value("train", text, fix + ", e.g. regular:20,10,200")
+    try:
+        n_float, d, p = (float(s) for s in parts)
+    except ValueError:
+        raise bad_value("train", text, fix + ", e.g. regular:20,10,200") from None
+    if not n_float.is_integer():
+        raise bad_value("train", text, "N must be a whole number of axles, e.g. regular:20,10,200")
+    return regular_train(int(n_float), d, p * KN, name=text)

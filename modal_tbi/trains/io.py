@@ -1,0 +1,406 @@
+"""Train data files: the catalogue TOML readers and the user TOML/CSV formats (read and write).
+
+User files: TOML with ``name``, ``axle_positions_m``, ``axle_loads_kN`` (optional ``source``,
+``notes``, ``approximate`` and ``[[vehicle]]`` tables), or CSV with the header
+``position_m,load_kN`` and one axle per row (``#`` lines are comments; ``# name: ...`` and
+``# source: ...`` set those fields).  kN appear only here and in descriptions; SI inside.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import re
+from collections.abc import Callable
+from functools import cache
+from os import PathLike
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._toml import read_toml
+from ..errors import DataFileError, InvalidModelError
+from ..units import KN
+from .model import _POSITION_TOL, DATA_DIR, Train, VehicleData, build_train
+
+# --------------------------------------------------------------------------------------------
+# Catalogue data files
+# --------------------------------------------------------------------------------------------
+
+
+@cache
+def catalogue_file(filename: str) -> dict[str, Any]:
+    """Parsed catalogue data file (cached; callers must not modify it)."""
+    return read_toml(DATA_DIR / filename)
+
+
+def num(table: dict[str, Any], key: str, where: str, positive: bool = True) -> float:
+    """A number from a catalogue table, or `DataFileError`."""
+    if key not in table:
+        raise DataFileError(f"{where}: field {key!r} is missing: add it")
+    value = table[key]
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise DataFileError(f"{where}: field {key!r} = {value!r} is not a number: fix it")
+    value = float(value)
+    if not math.isfinite(value) or (positive and value <= 0.0):
+        raise DataFileError(f"{where}: field {key!r} = {value!r} must be finite and > 0")
+    return value
+
+
+def num_list(table: dict[str, Any], key: str, where: str) -> np.ndarray:
+    """A list of finite numbers from a catalogue table, or `DataFileError`."""
+    value = table.get(key)
+    if not isinstance(value, list) or not value:
+        raise DataFileError(f"{where}: field {key!r} must be a non-empty list of numbers")
+    for i, v in enumerate(value):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise DataFileError(f"{where}: field {key!r} entry {i} = {v!r} is not a number")
+    return np.array(value, dtype=float)
+
+
+# TOML key -> (VehicleData field, factor to SI)
+_VEHICLE_KEYS: dict[str, tuple[str, float]] = {
+    "car_body_mass_kg": ("car_body_mass", 1.0),
+    "car_body_pitch_inertia_kgm2": ("car_body_pitch_inertia", 1.0),
+    "bogie_mass_kg": ("bogie_mass", 1.0),
+    "bogie_pitch_inertia_kgm2": ("bogie_pitch_inertia", 1.0),
+    "wheelset_mass_kg": ("wheelset_mass", 1.0),
+    "primary_stiffness_kN_per_m": ("primary_stiffness", KN),
+    "primary_damping_kNs_per_m": ("primary_damping", KN),
+    "secondary_stiffness_kN_per_m": ("secondary_stiffness", KN),
+    "secondary_damping_kNs_per_m": ("secondary_damping", KN),
+    "bogie_centre_distance_m": ("bogie_centre_distance", 1.0),
+    "axle_base_m": ("axle_base", 1.0),
+    "sprung_mass_kg": ("sprung_mass", 1.0),
+    "unsprung_mass_kg": ("unsprung_mass", 1.0),
+    "suspension_stiffness_kN_per_m": ("suspension_stiffness", KN),
+    "suspension_damping_kNs_per_m": ("suspension_damping", KN),
+}
+
+
+def vehicle_data(table: dict[str, Any], where: str) -> VehicleData:
+    """Build `VehicleData` from a catalogue table with unit-suffixed keys."""
+    kwargs: dict[str, Any] = {}
+    for key, value in table.items():
+        if key == "source":
+            kwargs["source"] = str(value)
+            continue
+        if key not in _VEHICLE_KEYS:
+            raise DataFileError(
+                f"{where}: unknown vehicle field {key!r}: use one of {', '.join(_VEHICLE_KEYS)}"
+            )
+        name, factor = _VEHICLE_KEYS[key]
+        kwargs[name] = num(table, key, where, positive=False) * factor
+    try:
+        return VehicleData(**kwargs)
+    except InvalidModelError as exc:
+        raise DataFileError(f"{where}: {exc}") from None
+
+
+# --------------------------------------------------------------------------------------------
+# User files
+# --------------------------------------------------------------------------------------------
+
+
+def _check_axles(
+    path: Path,
+    positions: list[float],
+    loads: list[float],
+    pos_field: str,
+    load_field: str,
+    kind: str,
+    label: Callable[[int], str],
+) -> None:
+    """Validate user axle data, raising a one-line `DataFileError` naming field and fix."""
+    if not positions and not loads:
+        raise DataFileError(
+            f"{path}: {kind} {pos_field!r} and {load_field!r} are empty: give at least one axle"
+        )
+    if len(positions) != len(loads):
+        raise DataFileError(
+            f"{path}: {kind} {pos_field!r} has {len(positions)} values but {load_field!r} has "
+            f"{len(loads)}: give one load per axle"
+        )
+    for i, p in enumerate(loads):
+        if p <= 0.0:
+            raise DataFileError(
+                f"{path}: {kind} {load_field!r} {label(i)} = {p:g} kN is not positive: "
+                "axle loads must be > 0 kN"
+            )
+    if abs(positions[0]) > _POSITION_TOL:
+        raise DataFileError(
+            f"{path}: {kind} {pos_field!r} starts at {positions[0]:g} m: shift so the first "
+            f"axle is at 0 (subtract {positions[0]:g} m from every position)"
+        )
+    for i in range(len(positions) - 1):
+        a, b = positions[i], positions[i + 1]
+        if b == a:
+            raise DataFileError(
+                f"{path}: {kind} {pos_field!r} {label(i)} and {label(i + 1)} are both at {a:g} m "
+                "(overlapping axles): give each axle its own position"
+            )
+        if b < a:
+            raise DataFileError(
+                f"{path}: {kind} {pos_field!r} {label(i + 1)} = {b:g} m is ahead of "
+                f"{label(i)} = {a:g} m: list the axles front to rear with ascending positions"
+            )
+
+
+def _user_train(
+    name: str, positions: list[float], loads_kn: list[float], source: str, notes: str, approx: bool
+) -> Train:
+    groups = [("axle", [x], p * KN, None) for x, p in zip(positions, loads_kn, strict=True)]
+    return build_train(name, groups, source=source, notes=notes, approximate=approx)
+
+
+def _toml_numbers(data: dict[str, Any], key: str, path: Path, unit: str) -> list[float]:
+    if key not in data:
+        raise DataFileError(
+            f"{path}: field {key!r} is missing: add {key} = [...] (one value per axle, in {unit})"
+        )
+    value = data[key]
+    if not isinstance(value, list):
+        raise DataFileError(
+            f"{path}: field {key!r} = {value!r} is not a list: write {key} = [...] in {unit}"
+        )
+    out = []
+    for i, v in enumerate(value):
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise DataFileError(
+                f"{path}: field {key!r} entry {i} = {v!r} is not a number: write it in {unit}"
+            )
+        if not math.isfinite(v):
+            raise DataFileError(f"{path}: field {key!r} entry {i} = {v!r} is not finite")
+        out.append(float(v))
+    return out
+
+
+def train_from_toml(path: str | PathLike[str]) -> Train:
+    """Read a train from a TOML file.
+
+    Parameters
+    ----------
+    path : str or path-like
+        File with ``axle_positions_m`` (ascending, first at 0) [m] and ``axle_loads_kN``
+        (same length, all > 0) [kN]; optional ``name`` (default: file stem), ``source``,
+        ``notes``, ``approximate``.
+
+    Returns
+    -------
+    Train
+        One vehicle ``"axle"`` per axle, no vehicle data.
+
+    Raises
+    ------
+    DataFileError
+        One line naming the file, the field and the fix.
+    """
+    p = Path(path)
+    data = read_toml(p)
+    name = data.get("name", p.stem)
+    texts = {}
+    fields_in_file = {
+        "name": name,
+        "source": data.get("source", ""),
+        "notes": data.get("notes", ""),
+    }
+    for key, value in fields_in_file.items():
+        if not isinstance(value, str):
+            raise DataFileError(f"{p}: field {key!r} = {value!r} is not text: write it in quotes")
+        texts[key] = value
+    approx = data.get("approximate", False)
+    if not isinstance(approx, bool):
+        raise DataFileError(f"{p}: field 'approximate' = {approx!r}: write true or false")
+    positions = _toml_numbers(data, "axle_positions_m", p, "m")
+    loads = _toml_numbers(data, "axle_loads_kN", p, "kN")
+    _check_axles(
+        p, positions, loads, "axle_positions_m", "axle_loads_kN", "field", lambda i: f"entry {i}"
+    )
+    tables = data.get("vehicle")
+    if tables is None:
+        return _user_train(texts["name"], positions, loads, texts["source"], texts["notes"], approx)
+    if not isinstance(tables, list) or not all(isinstance(t, dict) for t in tables):
+        raise DataFileError(f"{p}: 'vehicle' must be an array of tables: write [[vehicle]]")
+    groups = []
+    start = 0
+    for i, t in enumerate(tables):
+        where = f"{p} [[vehicle]] {i + 1}"
+        t = dict(t)
+        n = t.pop("n_axles", None)
+        vname = t.pop("name", f"vehicle {i + 1}")
+        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+            raise DataFileError(
+                f"{where}: field 'n_axles' = {n!r}: give the number of axles (>= 1)"
+            )
+        if start + n > len(positions):
+            raise DataFileError(
+                f"{where}: field 'n_axles': the vehicles have more axles than axle_positions_m "
+                f"({len(positions)}): make them add up"
+            )
+        data_v = vehicle_data(t, where) if t else None
+        groups.append(
+            (
+                str(vname),
+                positions[start : start + n],
+                np.array(loads[start : start + n]) * KN,
+                data_v,
+            )
+        )
+        start += n
+    if start != len(positions):
+        raise DataFileError(
+            f"{p}: the [[vehicle]] tables cover {start} axles but axle_positions_m has "
+            f"{len(positions)}: make the n_axles add up"
+        )
+    return build_train(
+        texts["name"], groups, source=texts["source"], notes=texts["notes"], approximate=approx
+    )
+
+
+_CSV_COLUMNS = ("position_m", "load_kN")
+_CSV_META = re.compile(r"^#\s*(name|source|notes)\s*:\s*(.*?)\s*$", re.IGNORECASE)
+
+
+def train_from_csv(path: str | PathLike[str]) -> Train:
+    """Read a train from a CSV file.
+
+    Parameters
+    ----------
+    path : str or path-like
+        File with the header ``position_m,load_kN`` and one axle per row: position [m]
+        (ascending, first at 0) and load [kN] (> 0).  Blank lines and lines starting with
+        ``#`` are ignored, except ``# name: ...``, ``# source: ...`` and ``# notes: ...``.
+
+    Returns
+    -------
+    Train
+        Named after ``# name:`` or the file stem; one vehicle ``"axle"`` per axle.
+
+    Raises
+    ------
+    DataFileError
+        One line naming the file, the column (and row) and the fix.
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8-sig")
+    except FileNotFoundError:
+        raise DataFileError(f"{p}: file not found: check the path") from None
+    except IsADirectoryError:
+        raise DataFileError(f"{p}: is a folder, not a file: give a .csv file") from None
+    except UnicodeDecodeError:
+        raise DataFileError(f"{p}: is not UTF-8 text: save it as UTF-8") from None
+    meta = {"name": p.stem, "source": "", "notes": ""}
+    lines: list[tuple[int, str]] = []
+    for lineno, line in enumerate(text.splitlines(), start=1):
+        stripped = line.strip()
+        if not stripped:
+            continue
+        if stripped.startswith("#"):
+            m = _CSV_META.match(stripped)
+            if m:
+                meta[m.group(1).lower()] = m.group(2)
+            continue
+        lines.append((lineno, line))
+    header_fix = "the first line must be 'position_m,load_kN', then one axle per row"
+    if not lines:
+        raise DataFileError(f"{p}: file is empty: {header_fix}")
+    header = [h.strip() for h in next(csv.reader([lines[0][1]]))]
+    lowered = [h.lower() for h in header]
+    columns = []
+    for col in _CSV_COLUMNS:
+        if col.lower() not in lowered:
+            raise DataFileError(f"{p}: header {header} has no column {col!r}: {header_fix}")
+        columns.append(lowered.index(col.lower()))
+    rows = lines[1:]
+    if not rows:
+        raise DataFileError(
+            f"{p}: columns 'position_m' and 'load_kN' are empty: add one row per axle"
+        )
+    positions: list[float] = []
+    loads: list[float] = []
+    row_numbers: list[int] = []
+    for lineno, line in rows:
+        cells = next(csv.reader([line]))
+        for col, target, unit in zip(_CSV_COLUMNS, columns, ("m", "kN"), strict=True):
+            if target >= len(cells):
+                raise DataFileError(
+                    f"{p}: column {col!r} row {lineno} is missing: give position_m,load_kN"
+                )
+            cell = cells[target].strip()
+            try:
+                value = float(cell)
+            except ValueError:
+                raise DataFileError(
+                    f"{p}: column {col!r} row {lineno} = {cell!r} is not a number: "
+                    f"write it in {unit}"
+                ) from None
+            if not math.isfinite(value):
+                raise DataFileError(f"{p}: column {col!r} row {lineno} = {cell!r} is not finite")
+            (positions if col == "position_m" else loads).append(value)
+        row_numbers.append(lineno)
+    _check_axles(
+        p, positions, loads, "position_m", "load_kN", "column", lambda i: f"row {row_numbers[i]}"
+    )
+    return _user_train(meta["name"], positions, loads, meta["source"], meta["notes"], False)
+
+
+def write_train_toml(train: Train, path: str | PathLike[str]) -> Path:
+    """Write `train` as a TOML file readable by `train_from_toml`.
+
+    Parameters
+    ----------
+    train : Train
+        The train (vehicle grouping and vehicle data are not written).
+    path : str or path-like
+        Output file.
+
+    Returns
+    -------
+    Path
+        The path written.
+    """
+    p = Path(path)
+    lines = [f"name = {json.dumps(train.name)}"]
+    if train.source:
+        lines.append(f"source = {json.dumps(train.source)}")
+    if train.notes:
+        lines.append(f"notes = {json.dumps(train.notes)}")
+    if train.approximate:
+        lines.append("approximate = true")
+    pos = ", ".join(repr(float(x)) for x in train.axle_positions)
+    loads = ", ".join(repr(float(x) / KN) for x in train.axle_loads)
+    lines.append(f"axle_positions_m = [{pos}]")
+    lines.append(f"axle_loads_kN = [{loads}]")
+    p.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return p
+
+
+def write_train_csv(train: Train, path: str | PathLike[str]) -> Path:
+    """Write `train` as a CSV file readable by `train_from_csv`.
+
+    Parameters
+    ----------
+    train : Train
+        The train; name, source and notes go into ``# key: value`` comment lines.
+    path : str or path-like
+        Output file.
+
+    Returns
+    -------
+    Path
+        The path written.
+    """
+    p = Path(path)
+    lines = [f"# name: {train.name}"]
+    for key in ("source", "notes"):
+        value = " ".join(str(getattr(train, key)).split())
+        if value:
+            lines.append(f"# {key}: {value}")
+    lines.append(",".join(_CSV_COLUMNS))
+    for x, load in zip(train.axle_positions, train.axle_loads, strict=True):
+        lines.append(f"{float(x)!r},{float(load) / KN!r}")
+    p.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return p

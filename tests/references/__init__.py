@@ -1,0 +1,1 @@
+"""Test-side reference models, written independently of the package (each cites its source)."""
