@@ -8,6 +8,13 @@ from __future__ import annotations
 import argparse
 
 from .._version import __version__
+from ..analysis.setup import TBI_METHODS
+from ..codes.erri_d214 import SPEED_BAND_KMH
+from ..solvers.load_models import MODELS
+from ..studies.damping_fit import CRITERIA
+
+#: the ERRI D214 band as the default speed text of the damping studies [km/h]
+_ERRI_BAND = f"{SPEED_BAND_KMH[0]:g}:{SPEED_BAND_KMH[1]:g}:1"
 
 
 class _Parser(argparse.ArgumentParser):
@@ -54,20 +61,11 @@ def _analysis_args(p: argparse.ArgumentParser) -> None:
     )
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser (sub-commands map one-to-one to API functions)."""
-    ap = _Parser(
-        prog="modal-tbi", description="Railway bridge dynamics under trains (modal superposition)."
-    )
-    ap.add_argument("--debug", action="store_true", help="show tracebacks")
-    ap.add_argument("--version", action="version", version=f"modal-tbi {__version__}")
-    sub = ap.add_subparsers(dest="command", required=True, parser_class=_Parser)
-
+def _listing_commands(sub) -> None:
     p = sub.add_parser("bridges", help="list the catalogue bridges")
     p.add_argument("--json", action="store_true")
     p = sub.add_parser("trains", help="list the catalogue trains")
     p.add_argument("--json", action="store_true")
-
     p = sub.add_parser("modes", help="natural frequencies and modal masses of a bridge")
     p.add_argument("bridge", help="catalogue name or bridge TOML file")
     _mode_args(p)
@@ -75,15 +73,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="PNG", help="write a figure of the mode shapes")
     p.add_argument("--force", action="store_true")
 
+
+def _analysis_commands(sub) -> None:
     p = sub.add_parser("run", help="one passage at one speed (time history)")
     p.add_argument("bridge")
     p.add_argument("train")
     p.add_argument("--speed", type=float, required=True, metavar="KMH", help="speed [km/h]")
-    p.add_argument("--model", default="MF", help="load model: MF, MM, QC, SIM, RB1, RB2")
+    p.add_argument("--model", default="MF", help=f"load model: {', '.join(MODELS)}")
     p.add_argument(
         "--method",
         default="fixed-step",
-        choices=["fixed-step", "ivp"],
+        choices=list(TBI_METHODS),
         help="interaction models: fast fixed-step path or the solve_ivp reference",
     )
     _analysis_args(p)
@@ -93,21 +93,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("train")
     p.add_argument("--speeds", required=True, metavar="START:STOP:STEP", help="speeds [km/h]")
     p.add_argument(
-        "--models", default="MF", help="comma-separated load models: MF,MM,QC,SIM,RB1,RB2"
+        "--models", default="MF", help=f"comma-separated load models: {','.join(MODELS)}"
     )
     _analysis_args(p)
 
+
+def _study_commands(sub) -> None:
     p = sub.add_parser(
         "fit-damping", help="additional damping for which MF reproduces an interaction model"
     )
     p.add_argument("bridge")
     p.add_argument("train")
     p.add_argument("--model", default="SIM", help="interaction model (SIM, RB2, ...)")
-    p.add_argument("--speeds", default="150:350:1", metavar="START:STOP:STEP", help="band [km/h]")
+    p.add_argument("--speeds", default=_ERRI_BAND, metavar="START:STOP:STEP", help="band [km/h]")
     p.add_argument(
         "--criterion",
         default="highest-peak",
-        choices=["highest-peak", "per-resonance", "envelope"],
+        choices=list(CRITERIA),
         help="ERRI D214 highest peak (default), one value per resonance order, or least squares",
     )
     _mode_args(p)
@@ -119,40 +121,51 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="PNG", help="write the half-normal plot of the effects")
     p.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
 
-    for name, helptext in (
-        ("damping-curve", "regenerate the additional-damping curve over a bridge family"),
-        ("span-sweep", "peak response per span and model (ERRI style)"),
-    ):
-        p = sub.add_parser(name, help=helptext)
-        p.add_argument("--spans", default="5:30:5", metavar="START:STOP:STEP", help="spans [m]")
-        p.add_argument(
-            "--speeds", default="150:350:1", metavar="START:STOP:STEP", help="band [km/h]"
-        )
-        p.add_argument(
-            "--bridge-type",
-            default="prestressed-concrete",
-            help="EN 1991-2 damping class: steel-composite, prestressed-concrete, reinforced-concrete",
-        )
-        p.add_argument("--workers", type=int, default=None, help="local worker processes")
-        p.add_argument("--scheduler", metavar="ADDRESS", help="dask.distributed scheduler address")
-        p.add_argument("--out", metavar="FILE", help="write the table (.csv, .json, .nc)")
-        p.add_argument("--plot", metavar="PNG", help="write a figure")
-        p.add_argument("--json", action="store_true", help="print one JSON document on stdout")
-        p.add_argument("--force", action="store_true", help="overwrite existing --out/--plot files")
-        if name == "damping-curve":
-            p.add_argument(
-                "--trains", default="ICE2", help="comma-separated trains with vehicle data"
-            )
-            p.add_argument("--model", default="SIM", help="interaction model (SIM, RB2)")
-            p.add_argument(
-                "--criterion",
-                default="highest-peak",
-                choices=["highest-peak", "per-resonance", "envelope"],
-            )
-            p.add_argument("--frequencies", type=int, default=3, help="first frequencies per span")
-            p.add_argument("--masses", default="10000,20000", help="masses per length [kg/m]")
-        else:
-            p.add_argument("--train", default="ICE2")
-            p.add_argument("--models", default="MF,SIM")
-            p.add_argument("--mass", type=float, default=15000.0, help="mass per length [kg/m]")
+
+def _batch_command(sub, name: str, helptext: str):
+    """The options shared by the bridge-family batches (damping-curve, span-sweep)."""
+    p = sub.add_parser(name, help=helptext)
+    p.add_argument("--spans", default="5:30:5", metavar="START:STOP:STEP", help="spans [m]")
+    p.add_argument("--speeds", default=_ERRI_BAND, metavar="START:STOP:STEP", help="band [km/h]")
+    p.add_argument(
+        "--bridge-type",
+        default="prestressed-concrete",
+        help="EN 1991-2 damping class: steel-composite, prestressed-concrete, reinforced-concrete",
+    )
+    p.add_argument("--workers", type=int, default=None, help="local worker processes")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="dask.distributed scheduler address")
+    p.add_argument("--out", metavar="FILE", help="write the table (.csv, .json, .nc)")
+    p.add_argument("--plot", metavar="PNG", help="write a figure")
+    p.add_argument("--json", action="store_true", help="print one JSON document on stdout")
+    p.add_argument("--force", action="store_true", help="overwrite existing --out/--plot files")
+    return p
+
+
+def _batch_commands(sub) -> None:
+    p = _batch_command(
+        sub, "damping-curve", "regenerate the additional-damping curve over a bridge family"
+    )
+    p.add_argument("--trains", default="ICE2", help="comma-separated trains with vehicle data")
+    p.add_argument("--model", default="SIM", help="interaction model (SIM, RB2)")
+    p.add_argument("--criterion", default="highest-peak", choices=list(CRITERIA))
+    p.add_argument("--frequencies", type=int, default=3, help="first frequencies per span")
+    p.add_argument("--masses", default="10000,20000", help="masses per length [kg/m]")
+    p = _batch_command(sub, "span-sweep", "peak response per span and model (ERRI style)")
+    p.add_argument("--train", default="ICE2")
+    p.add_argument("--models", default="MF,SIM")
+    p.add_argument("--mass", type=float, default=15000.0, help="mass per length [kg/m]")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser (sub-commands map one-to-one to API functions)."""
+    ap = _Parser(
+        prog="modal-tbi", description="Railway bridge dynamics under trains (modal superposition)."
+    )
+    ap.add_argument("--debug", action="store_true", help="show tracebacks")
+    ap.add_argument("--version", action="version", version=f"modal-tbi {__version__}")
+    sub = ap.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    _listing_commands(sub)
+    _analysis_commands(sub)
+    _study_commands(sub)
+    _batch_commands(sub)
     return ap

@@ -234,3 +234,54 @@ def test_tbi_run_and_sweep_json(capsys, tmp_path):
 def test_tbi_model_without_data_exit_2(capsys):
     rc, _, err = run(capsys, "run", "erri-d214-10m", "HSLM-A1", "--speed", "300", "--model", "SIM")
     assert rc == 2 and "needs vehicle data" in err and len(err.strip().splitlines()) == 1
+
+
+def test_version_flag(capsys):
+    """`modal-tbi --version` prints the package version and exits 0."""
+    import modal_tbi
+
+    rc = main(["--version"])
+    out, _ = capsys.readouterr()
+    assert rc == 0 and out.strip() == f"modal-tbi {modal_tbi.__version__}"
+
+
+def test_internal_error_exits_1_with_one_line(capsys, monkeypatch):
+    """A bug (any exception that is not the package's own input error) is not bad input: it
+    exits 1 with one 'internal error' line naming the exception, never code 2; --debug
+    re-raises it with its traceback.  Guards against mapping every ValueError to exit 2."""
+    import modal_tbi.cli.commands as commands
+
+    def broken(_args):
+        raise ValueError("operands could not be broadcast together")
+
+    monkeypatch.setitem(commands.COMMANDS, "bridges", broken)
+    rc, out, err = run(capsys, "bridges")
+    assert rc == 1 and out == ""
+    assert err.startswith("modal-tbi: internal error: ValueError: operands could not")
+    assert len(err.strip().splitlines()) == 1
+    with pytest.raises(ValueError):
+        main(["--debug", "bridges"])
+
+
+def test_solver_error_exits_1(capsys, monkeypatch):
+    """A solver failure (`SolverError`) exits 1 with a one-line 'solver error'."""
+    import modal_tbi.cli.commands as commands
+    from modal_tbi.errors import SolverError
+
+    def broken(_args):
+        raise SolverError("solve_ivp failed at t = 0.1 s")
+
+    monkeypatch.setitem(commands.COMMANDS, "trains", broken)
+    rc, _, err = run(capsys, "trains")
+    assert rc == 1 and err.strip() == "modal-tbi: solver error: solve_ivp failed at t = 0.1 s"
+
+
+def test_output_into_missing_folder_exits_2(capsys, tmp_path):
+    """--out into a folder that does not exist is bad input (exit 2, names the flag and the
+    folder) and is caught before any computation."""
+    target = tmp_path / "no" / "such" / "sweep.json"
+    rc, _, err = run(
+        capsys, "sweep", "erri-d214-10m", "ICE2", "--speeds", "150:160:5", "--out", str(target)
+    )
+    assert rc == 2
+    assert "--out" in err and "does not exist" in err and len(err.strip().splitlines()) == 1
