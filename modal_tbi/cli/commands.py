@@ -172,8 +172,9 @@ def _cmd_sweep(a) -> int:
         from ..plotting import plot_sweep, save
 
         save(plot_sweep(r, per_train=True), plot)
+    doc = r.to_dict()
     if a.json:
-        print(json.dumps(r.to_dict()))
+        print(json.dumps(doc))
     else:
         print(
             f"{r.bridge} / {r.train}: {v.size} speeds {v[0] * KMH_PER_MS:g}-{v[-1] * KMH_PER_MS:g} km/h, "
@@ -191,8 +192,8 @@ def _cmd_sweep(a) -> int:
                 print(f"      min contact force / static load = {res.min_contact_ratio.min():.3f}")
             if res.max_body_acc is not None:
                 print(f"      max car-body acceleration = {res.max_body_acc.max():.4g} m/s^2")
-            if m != "MF" and "MF" in r.results:
-                print(f"      reduction vs MF = {100 * (1 - r.peak(m) / r.peak('MF')):.1f} %")
+            if "reduction_vs_mf" in doc["results"][m]:
+                print(f"      reduction vs MF = {100 * doc['results'][m]['reduction_vs_mf']:.1f} %")
             if len(r.train_names) > 1:
                 for name in r.train_names:
                     env = r.envelope(m, "acceleration", name)

@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InvalidModelError, MissingDependencyError
+from ..solvers.load_models import LOAD_MODELS
 from ..units import KMH_PER_MS, QUANTITIES
 
 FloatArray = NDArray[np.float64]
@@ -147,7 +148,7 @@ class TimeResponse:
             "max_acc_ms2": self.peak_acceleration.value,
             "max_disp_m": self.peak_displacement.value,
         }
-        if self.model != "MF":
+        if _is_interaction(self.model):
             doc["min_contact_ratio"] = self.min_contact_ratio
             if self.max_body_acc is not None:
                 doc["max_body_acc_ms2"] = self.max_body_acc
@@ -350,7 +351,7 @@ class SweepResult:
                 entry["contact_loss"] = list(r.contact_loss)
             if r.max_body_acc is not None:
                 entry["max_body_acc_ms2"] = float(r.max_body_acc.max())
-            if m != "MF" and "MF" in self.results:
+            if _is_interaction(m) and "MF" in self.results:
                 entry["reduction_vs_mf"] = 1.0 - float(acc.max()) / self.peak("MF")
             if len(self.train_names) > 1:
                 per = {}
@@ -454,6 +455,12 @@ class SweepResult:
         from ..plotting import plot_sweep
 
         return plot_sweep(self, **kwargs)
+
+
+def _is_interaction(model: str) -> bool:
+    """True for the interaction models of the load-model registry (they report contact)."""
+    lm = LOAD_MODELS.get(model)
+    return lm is not None and lm.interaction
 
 
 def _attrs(q: str) -> dict[str, str]:
