@@ -121,3 +121,34 @@ def test_solve_ivp_agrees_and_is_slower(doc):
         assert b["max_rel_diff_acc"] < RTOL_PEAK, b
         assert b["max_rel_diff_disp"] < RTOL_PEAK, b
         assert b["t_per_run_s"] > b["ours_t_per_run_s"], b  # speedup > 1
+
+
+def test_bench_ab_runs_and_agrees(tmp_path):
+    """benchmarks/bench_ab.py runs (tree against itself, one round, the MF case): JSON with
+    both timings, the same computed value, and each process importing the tree it was given."""
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    out = subprocess.run(
+        [
+            sys.executable,
+            str(root / "benchmarks" / "bench_ab.py"),
+            "--a",
+            str(root),
+            "--b",
+            str(root),
+            "--rounds",
+            "1",
+            "--cases",
+            "hslm_a_envelope",
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    case = json.loads(out.stdout)["cases"]["hslm_a_envelope"]
+    assert case["same_value"] and case["a_best_s"] > 0 and case["b_best_s"] > 0
+    assert case["module_a"].startswith(str(root))
