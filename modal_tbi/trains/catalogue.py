@@ -1,37 +1,95 @@
-"""The train catalogue: names -> trains, discovered from the data files (see `load_train`)."""
+"""The train catalogue: names -> trains, discovered from the data files (see `load_train`).
+
+Every ``modal_tbi/data/trains/*.toml`` file may declare catalogue names in ``[[catalogue]]``
+tables::
+
+    [[catalogue]]
+    name = "ICE2-24"                  # the catalogue name (matched case-insensitively)
+    formation = "ice2"                # a rule of `formations.FORMATIONS`
+    n_carriages = 24                  # further keys: the rule's keyword arguments
+    power_cars = true
+    description = "ICE 2, 2 power cars + 24 carriages; {summary}"
+
+``for_each_row_of = "<key>"`` instead of ``name`` declares one entry per row of the file's list
+``<key>``, named after the row's ``name``, with the row keys listed in ``row_arguments`` passed
+to the rule.  The description is a template: ``{name}``, ``{source}``, ``{notes}``,
+``{n_axles}``, ``{length}`` [m], ``{summary}`` (``"<n> axles, <length> m"``; ``"<n> trains"`` for
+a set) and ``{n_trains}`` are filled in from the built train.  Files are listed by their
+top-level ``catalogue_order``, then by file name; entries in file order.
+"""
 
 from __future__ import annotations
 
+import inspect
 import re
-from collections.abc import Callable
+from functools import cache
 from os import PathLike
 from pathlib import Path
 
 from ..errors import DataFileError, bad_value, unknown_name
-from .formations import eurostar, hslm_a, hslm_a_set, ice2, parse_regular, yang_wu_vehicle
-from .io import train_from_csv, train_from_toml
-from .model import HSLM_SOURCE, Train, TrainSet
+from .formations import FORMATIONS, parse_regular
+from .io import CatalogueEntry, catalogue_entries, train_from_csv, train_from_toml
+from .model import DATA_DIR, Train, TrainSet
+
+# --------------------------------------------------------------------------------------------
+# Catalogue discovery
+# --------------------------------------------------------------------------------------------
+
+
+def _check_entry(entry: CatalogueEntry) -> None:
+    where = f"{DATA_DIR / entry.file} [[catalogue]] {entry.name!r}"
+    if entry.name != entry.name.strip():
+        raise DataFileError(
+            f"{where}: field 'name' = {entry.name!r} has leading or trailing blanks: remove them"
+        )
+    rule = FORMATIONS.get(entry.formation)
+    if rule is None:
+        raise DataFileError(
+            f"{where}: field 'formation' = {entry.formation!r} is not a formation rule: "
+            f"use one of {', '.join(FORMATIONS)}"
+        )
+    signature = inspect.signature(rule)
+    try:
+        signature.bind(**entry.arguments)
+    except TypeError as exc:
+        raise DataFileError(
+            f"{where}: the arguments {dict(entry.arguments)} do not fit {entry.formation}"
+            f"{signature} ({exc}): give only the rule's arguments"
+        ) from None
+
+
+@cache
+def _catalogue() -> dict[str, CatalogueEntry]:
+    """Lower-case name -> entry, in listing order, from every data file (cached)."""
+    entries = [e for p in DATA_DIR.glob("*.toml") for e in catalogue_entries(p.name)]
+    entries.sort(key=lambda e: (e.order, e.file))  # stable: file order within a file
+    table: dict[str, CatalogueEntry] = {}
+    for entry in entries:
+        _check_entry(entry)
+        key = entry.name.lower()
+        if key in table:
+            other = table[key]
+            raise DataFileError(
+                f"{DATA_DIR / entry.file} [[catalogue]] {entry.name!r}: the name is already "
+                f"declared in {other.file} (as {other.name!r}): give it another name"
+            )
+        table[key] = entry
+    return table
+
+
+def _build(entry: CatalogueEntry) -> Train | TrainSet:
+    return FORMATIONS[entry.formation](**entry.arguments)
+
+
+CATALOGUE_NAMES: list[str] = [entry.name for entry in _catalogue().values()]
+"""Catalogue names accepted by `load_train` (case-insensitive); plus ``regular:N,d,P``."""
+
+_REGULAR = re.compile(r"^regular\s*:\s*(.*)$", re.IGNORECASE)
+_FILE_SUFFIXES = (".toml", ".csv")
 
 # --------------------------------------------------------------------------------------------
 # Catalogue access
 # --------------------------------------------------------------------------------------------
-
-_CATALOGUE: dict[str, Callable[[], Train | TrainSet]] = {"HSLM-A": hslm_a_set}
-for _k in range(1, 11):
-    _CATALOGUE[f"HSLM-A{_k}"] = lambda k=_k: hslm_a(k)
-_CATALOGUE["ICE2"] = ice2
-_CATALOGUE["ICE2-24"] = lambda: ice2(24)
-_CATALOGUE["ICE2-carriages"] = lambda: ice2(12, power_cars=False)
-_CATALOGUE["Eurostar"] = eurostar
-_CATALOGUE["yang-wu-2001-vehicle"] = lambda: yang_wu_vehicle()
-del _k
-
-CATALOGUE_NAMES: list[str] = list(_CATALOGUE)
-"""Catalogue names accepted by `load_train` (case-insensitive); plus ``regular:N,d,P``."""
-
-_BY_LOWER = {name.lower(): builder for name, builder in _CATALOGUE.items()}
-_REGULAR = re.compile(r"^regular\s*:\s*(.*)$", re.IGNORECASE)
-_FILE_SUFFIXES = (".toml", ".csv")
 
 
 def _load_path(p: Path) -> Train:
@@ -78,9 +136,9 @@ def load_train(name_or_path: str | PathLike[str] | Train | TrainSet) -> Train | 
             "give a catalogue name, 'regular:N,d,P' or the path of a .toml/.csv file",
         )
     key = name_or_path.strip()
-    builder = _BY_LOWER.get(key.lower())
-    if builder is not None:
-        return builder()
+    entry = _catalogue().get(key.lower())
+    if entry is not None:
+        return _build(entry)
     m = _REGULAR.match(key)
     if m:
         return parse_regular(key, m.group(1))
@@ -89,28 +147,28 @@ def load_train(name_or_path: str | PathLike[str] | Train | TrainSet) -> Train | 
     raise unknown_name("train", key, CATALOGUE_NAMES)
 
 
-def _describe(name: str) -> str:
-    if name == "HSLM-A":
-        return f"EN 1991-2 HSLM-A1 ... A10 as an envelope (10 trains; {HSLM_SOURCE})"
-    train = _CATALOGUE[name]()
-    assert isinstance(train, Train)
-    summary = f"{train.n_axles} axles, {train.length:g} m"
-    if name.startswith("HSLM-A"):
-        return f"EN 1991-2 universal train {name}: {train.notes}; {summary}"
-    if name == "ICE2":
-        return f"ICE 2, 2 power cars + 12 carriages (ERRI D214); {summary}"
-    if name == "ICE2-24":
-        return f"ICE 2, 2 power cars + 24 carriages; {summary}"
-    if name == "ICE2-carriages":
-        return f"ICE 2, 12 carriages without power cars; {summary}"
-    if name == "yang-wu-2001-vehicle":
-        return "Yang & Wu (2001) sprung mass: 5750 kg on 1595 kN/m, no wheel mass (model QC)"
-    if name == "Eurostar":
-        return (
-            "Eurostar (Class 373), 2 power cars + 18 articulated trailers, APPROXIMATE "
-            f"(built from public geometry); {summary}"
-        )
-    return summary  # pragma: no cover - every catalogue entry is described above
+def _describe(entry: CatalogueEntry) -> str:
+    train = _build(entry)
+    if isinstance(train, TrainSet):
+        n = len(train)
+        fields = {"n_trains": n, "summary": f"{n} trains", "notes": ""}
+    else:
+        fields = {
+            "n_trains": 1,
+            "n_axles": train.n_axles,
+            "length": train.length,
+            "summary": f"{train.n_axles} axles, {train.length:g} m",
+            "notes": train.notes,
+        }
+    fields.update(name=entry.name, source=train.source)
+    try:
+        return entry.description.format(**fields)
+    except (KeyError, IndexError, ValueError) as exc:
+        raise DataFileError(
+            f"{DATA_DIR / entry.file} [[catalogue]] {entry.name!r}: field 'description' = "
+            f"{entry.description!r} cannot be filled in for a {type(train).__name__} ({exc!r}): "
+            f"use only {', '.join('{' + k + '}' for k in fields)}"
+        ) from None
 
 
 def list_trains() -> list[tuple[str, str]]:
@@ -123,4 +181,4 @@ def list_trains() -> list[tuple[str, str]]:
         ``regular:N,d,P`` (N axles, spacing d [m], load P [kN]) is accepted as well but not
         listed.
     """
-    return [(name, _describe(name)) for name in CATALOGUE_NAMES]
+    return [(entry.name, _describe(entry)) for entry in _catalogue().values()]

@@ -1,20 +1,31 @@
 """Formation rules: how a train's axles follow from its data (HSLM-A, ICE 2, Eurostar, regular).
 
 The rules live here; every number (axle gaps, loads, vehicle data) is read from the TOML files
-in ``modal_tbi/data/trains/`` with its source.
+in ``modal_tbi/data/trains/`` with its source.  `FORMATIONS` names the rules that the
+``[[catalogue]]`` tables of those files may use (see `catalogue`).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from os import PathLike
 from typing import Any
 
 import numpy as np
 
 from .._validate import check_int
-from ..errors import bad_value
-from ..units import KN, G
-from .io import DATA_DIR, catalogue_file, num, num_list, vehicle_data
+from ..errors import DataFileError, bad_value
+from ..units import KN
+from .io import (
+    DATA_DIR,
+    catalogue_entries,
+    catalogue_file,
+    num,
+    num_list,
+    train_from_toml,
+    vehicle_data,
+)
 from .model import Train, TrainSet, VehicleData, build_train
 
 # --------------------------------------------------------------------------------------------
@@ -23,10 +34,16 @@ from .model import Train, TrainSet, VehicleData, build_train
 
 
 def _hslm_rows() -> dict[int, dict[str, Any]]:
-    cat = catalogue_file("hslm_a.toml")
-    rows = {}
-    for row in cat["trains"]:
-        k = int(str(row["name"]).upper().removeprefix("HSLM-A"))
+    """The rows of hslm_a.toml by their train number ``k``."""
+    where = str(DATA_DIR / "hslm_a.toml")
+    rows: dict[int, dict[str, Any]] = {}
+    for i, row in enumerate(catalogue_file("hslm_a.toml")["trains"]):
+        k = row.get("k")
+        if isinstance(k, bool) or not isinstance(k, int) or k in rows:
+            raise DataFileError(
+                f"{where}: trains row {i + 1}: field 'k' = {k!r} is not a new whole number: "
+                "give each row its train number (HSLM-A<k>)"
+            )
         rows[k] = row
     return rows
 
@@ -75,13 +92,14 @@ def hslm_a(k: int) -> Train:
     x = x + d + gap_pc
     groups.append(("power car", x + (pc[-1] - pc[::-1]), load, None))
     notes = f"N = {n} coaches, D = {D:g} m, d = {d:g} m, P = {load / KN:g} kN"
-    return build_train(f"HSLM-A{k}", groups, source=str(cat["source"]), notes=notes)
+    return build_train(str(row["name"]), groups, source=str(cat["source"]), notes=notes)
 
 
 def hslm_a_set() -> TrainSet:
     """The ten HSLM-A trains as one `TrainSet` named ``"HSLM-A"`` (EN 1991-2, 6.4.6.1.1)."""
-    source = str(catalogue_file("hslm_a.toml")["source"])
-    return TrainSet("HSLM-A", tuple(hslm_a(k) for k in range(1, 11)), source=source)
+    cat = catalogue_file("hslm_a.toml")
+    trains = tuple(hslm_a(k) for k in sorted(_hslm_rows()))
+    return TrainSet(str(cat["name"]), trains, source=str(cat["source"]))
 
 
 # --------------------------------------------------------------------------------------------
@@ -131,15 +149,18 @@ def ice2(n_carriages: int = 12, power_cars: bool = True) -> Train:
         start = x0 + (n - 1) * repeat + car_pos[-1] + gap
         groups.append(("power car", start + (pc_pos[-1] - pc_pos[::-1]), pc_load, pc_data))
 
-    if power_cars and n == 12:
-        name = "ICE2"
-    elif power_cars and n == 24:
-        name = "ICE2-24"
-    elif not power_cars and n == 12:
-        name = "ICE2-carriages"
-    else:
+    name = _catalogue_name("ice2.toml", "ice2", n_carriages=n, power_cars=bool(power_cars))
+    if name is None:
         name = f"ICE2 ({n} carriages{'' if power_cars else ', no power cars'})"
     return build_train(name, groups, source=str(cat["source"]))
+
+
+def _catalogue_name(filename: str, formation: str, **arguments: Any) -> str | None:
+    """The name of the ``[[catalogue]]`` entry of `filename` that builds ``formation(**args)``."""
+    for entry in catalogue_entries(filename):
+        if entry.formation == formation and dict(entry.arguments) == arguments:
+            return entry.name
+    return None
 
 
 # --------------------------------------------------------------------------------------------
@@ -199,39 +220,39 @@ def eurostar() -> Train:
 
 
 # --------------------------------------------------------------------------------------------
-# Regular train
+# Trains given as files: the Yang & Wu (2001) vehicle
 # --------------------------------------------------------------------------------------------
+
+
+def train_file(file: str | PathLike[str]) -> Train:
+    """A train in the user TOML format read from a data file (`train_from_toml`).
+
+    Parameters
+    ----------
+    file : str or path-like
+        File name in ``modal_tbi/data/trains/`` (or an absolute path).
+    """
+    return train_from_toml(DATA_DIR / file)
 
 
 def yang_wu_vehicle() -> Train:
     """The sprung-mass benchmark vehicle of Yang & Wu (2001): one axle, for the QC model.
 
     Sprung mass 5750 kg on a spring of 1595 kN/m, no damping, no wheel (unsprung) mass; the
-    static axle load is the weight 5750 kg x 9.81 m/s^2.
+    static axle load is the weight 5750 kg x 9.81 m/s^2.  Read from
+    ``data/trains/yang-wu-2001-vehicle.toml``.
 
     Returns
     -------
     Train
         Named ``"yang-wu-2001-vehicle"``.
     """
-    data = VehicleData(
-        sprung_mass=5750.0,
-        unsprung_mass=0.0,
-        suspension_stiffness=1595e3,
-        suspension_damping=0.0,
-        source=YANG_WU_SOURCE,
-    )
-    return build_train(
-        "yang-wu-2001-vehicle",
-        [("sprung mass", [0.0], np.array([5750.0 * G]), data)],
-        source=YANG_WU_SOURCE,
-    )
+    return train_file("yang-wu-2001-vehicle.toml")
 
 
-YANG_WU_SOURCE = (
-    "Yang Y.B., Wu Y.S. (2001), A versatile element for analyzing vehicle-bridge interaction "
-    "response, Eng. Struct. 23, 452-469"
-)
+# --------------------------------------------------------------------------------------------
+# Regular train
+# --------------------------------------------------------------------------------------------
 
 
 def regular_train(n_axles: int, spacing: float, load: float, name: str | None = None) -> Train:
@@ -281,3 +302,17 @@ def parse_regular(text: str, spec: str) -> Train:
     if not n_float.is_integer():
         raise bad_value("train", text, "N must be a whole number of axles, e.g. regular:20,10,200")
     return regular_train(int(n_float), d, p * KN, name=text)
+
+
+# --------------------------------------------------------------------------------------------
+# The rules the catalogue may use
+# --------------------------------------------------------------------------------------------
+
+FORMATIONS: dict[str, Callable[..., Train | TrainSet]] = {
+    "hslm_a": hslm_a,
+    "hslm_a_set": hslm_a_set,
+    "ice2": ice2,
+    "eurostar": eurostar,
+    "train_file": train_file,
+}
+"""Formation rules by the name a ``[[catalogue]]`` table gives in its ``formation`` field."""

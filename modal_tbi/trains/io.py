@@ -1,4 +1,5 @@
-"""Train data files: the catalogue TOML readers and the user TOML/CSV formats (read and write).
+"""Train data files: the catalogue TOML readers (numbers, vehicle data, ``[[catalogue]]``
+entries) and the user TOML/CSV formats (read and write).
 
 User files: TOML with ``name``, ``axle_positions_m``, ``axle_loads_kN`` (optional ``source``,
 ``notes``, ``approximate`` and ``[[vehicle]]`` tables), or CSV with the header
@@ -12,10 +13,13 @@ import csv
 import json
 import math
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from functools import cache
 from os import PathLike
 from pathlib import Path
+from string import Formatter
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -36,12 +40,17 @@ def catalogue_file(filename: str) -> dict[str, Any]:
     return read_toml(DATA_DIR / filename)
 
 
-def num(table: dict[str, Any], key: str, where: str, positive: bool = True) -> float:
+def _is_number(value: Any) -> bool:
+    """True for a TOML integer or float (not a boolean, not a string)."""
+    return not isinstance(value, bool) and isinstance(value, (int, float))
+
+
+def num(table: Mapping[str, Any], key: str, where: str, positive: bool = True) -> float:
     """A number from a catalogue table, or `DataFileError`."""
     if key not in table:
         raise DataFileError(f"{where}: field {key!r} is missing: add it")
     value = table[key]
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    if not _is_number(value):
         raise DataFileError(f"{where}: field {key!r} = {value!r} is not a number: fix it")
     value = float(value)
     if not math.isfinite(value) or (positive and value <= 0.0):
@@ -49,13 +58,13 @@ def num(table: dict[str, Any], key: str, where: str, positive: bool = True) -> f
     return value
 
 
-def num_list(table: dict[str, Any], key: str, where: str) -> np.ndarray:
+def num_list(table: Mapping[str, Any], key: str, where: str) -> np.ndarray:
     """A list of finite numbers from a catalogue table, or `DataFileError`."""
     value = table.get(key)
     if not isinstance(value, list) or not value:
         raise DataFileError(f"{where}: field {key!r} must be a non-empty list of numbers")
     for i, v in enumerate(value):
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        if not _is_number(v) or not math.isfinite(v):
             raise DataFileError(f"{where}: field {key!r} entry {i} = {v!r} is not a number")
     return np.array(value, dtype=float)
 
@@ -97,6 +106,155 @@ def vehicle_data(table: dict[str, Any], where: str) -> VehicleData:
         return VehicleData(**kwargs)
     except InvalidModelError as exc:
         raise DataFileError(f"{where}: {exc}") from None
+
+
+CATALOGUE_KEYS = ("name", "formation", "description", "for_each_row_of", "row_arguments")
+"""Keys of a ``[[catalogue]]`` table that are not arguments of its formation rule."""
+
+DESCRIPTION_FIELDS = ("name", "source", "notes", "n_axles", "length", "summary", "n_trains")
+"""The ``{fields}`` a catalogue description may use (filled in from the built train)."""
+
+
+@dataclass(frozen=True)
+class CatalogueEntry:
+    """One catalogue name declared by a ``[[catalogue]]`` table of a data file.
+
+    Parameters
+    ----------
+    name : str
+        The catalogue name (`load_train` matches it case-insensitively).
+    formation : str
+        Name of the formation rule that builds it (a key of `formations.FORMATIONS`).
+    arguments : Mapping
+        Keyword arguments of the rule.
+    description : str
+        One-line description; ``{field}`` placeholders (`DESCRIPTION_FIELDS`) are filled in.
+    file : str
+        Name of the data file that declares it (in `DATA_DIR`).
+    order : float
+        The file's ``catalogue_order`` (the listing is sorted by it, then by file name).
+    """
+
+    name: str
+    formation: str
+    arguments: Mapping[str, Any]
+    description: str
+    file: str
+    order: float
+
+
+def _text(table: Mapping[str, Any], key: str, where: str, fix: str) -> str:
+    value = table.get(key)
+    if value is None:
+        raise DataFileError(f"{where}: field {key!r} is missing: {fix}")
+    if not isinstance(value, str) or not value.strip():
+        raise DataFileError(f"{where}: field {key!r} = {value!r} is not text: {fix}")
+    return value
+
+
+def _check_description(text: str, where: str) -> None:
+    try:
+        fields = [f for _, f, _, _ in Formatter().parse(text) if f is not None]
+    except ValueError as exc:
+        raise DataFileError(
+            f"{where}: field 'description' = {text!r} is not a valid template ({exc}): "
+            "write a literal brace as {{ or }}"
+        ) from None
+    for f in fields:
+        if f not in DESCRIPTION_FIELDS:
+            raise DataFileError(
+                f"{where}: field 'description' uses {{{f}}}: use only "
+                + ", ".join(f"{{{k}}}" for k in DESCRIPTION_FIELDS)
+            )
+
+
+def _row_entries(
+    data: Mapping[str, Any], table: Mapping[str, Any], where: str
+) -> list[tuple[str, dict[str, Any]]]:
+    """``(name, arguments)`` of a ``for_each_row_of`` table: one per row of the named list."""
+    if "name" in table:
+        raise DataFileError(
+            f"{where}: field 'name' = {table['name']!r} is given with 'for_each_row_of': "
+            "remove it (each row's 'name' names its entry)"
+        )
+    key = _text(table, "for_each_row_of", where, "give the key of a list of rows in this file")
+    rows = data.get(key)
+    if not isinstance(rows, list) or not rows or not all(isinstance(r, dict) for r in rows):
+        raise DataFileError(
+            f"{where}: field 'for_each_row_of' = {key!r}: this file has no list of tables "
+            f"{key!r}: give the key of a list of rows in this file"
+        )
+    names = table.get("row_arguments", [])
+    if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+        raise DataFileError(
+            f"{where}: field 'row_arguments' = {names!r} is not a list of keys: "
+            'write row_arguments = ["key", ...]'
+        )
+    fixed = {k: v for k, v in table.items() if k not in CATALOGUE_KEYS}
+    out = []
+    for i, row in enumerate(rows):
+        row_where = f"{where}: {key} row {i + 1}"
+        name = _text(row, "name", row_where, "give the row a name (its catalogue name)")
+        missing = [n for n in names if n not in row]
+        if missing:
+            raise DataFileError(
+                f"{row_where}: field {missing[0]!r} (a row argument) is missing: add it"
+            )
+        out.append((name, {**fixed, **{n: row[n] for n in names}}))
+    return out
+
+
+@cache
+def catalogue_entries(filename: str) -> tuple[CatalogueEntry, ...]:
+    """The catalogue entries declared by the ``[[catalogue]]`` tables of a data file (cached).
+
+    A table has ``name``, ``formation`` (a formation rule), ``description`` and the rule's
+    keyword arguments as further keys; or, instead of ``name``, ``for_each_row_of = "<key>"``
+    (one entry per row of the list ``<key>`` of the file, named after the row's ``name``) with
+    ``row_arguments = [...]`` (row keys passed to the rule as arguments).  The file's optional
+    top-level ``catalogue_order`` (a number) places its entries in the listing.
+    """
+    data = catalogue_file(filename)
+    where = str(DATA_DIR / filename)
+    tables = data.get("catalogue", [])
+    if not isinstance(tables, list) or not all(isinstance(t, dict) for t in tables):
+        raise DataFileError(f"{where}: 'catalogue' must be an array of tables: write [[catalogue]]")
+    order = data.get("catalogue_order", math.inf)
+    if not _is_number(order) or math.isnan(order):
+        raise DataFileError(
+            f"{where}: field 'catalogue_order' = {order!r} is not a number: "
+            "give the listing position of this file's entries, e.g. catalogue_order = 5"
+        )
+    entries = []
+    for i, table in enumerate(tables):
+        t_where = f"{where} [[catalogue]] {i + 1}"
+        formation = _text(
+            table, "formation", t_where, 'give the name of a formation rule, e.g. "train_file"'
+        )
+        description = _text(table, "description", t_where, "give a one-line description")
+        _check_description(description, t_where)
+        if "for_each_row_of" in table:
+            named = _row_entries(data, table, t_where)
+        else:
+            if "row_arguments" in table:
+                raise DataFileError(
+                    f"{t_where}: field 'row_arguments' is given without 'for_each_row_of': "
+                    "add for_each_row_of or remove row_arguments"
+                )
+            name = _text(table, "name", t_where, "give the catalogue name")
+            named = [(name, {k: v for k, v in table.items() if k not in CATALOGUE_KEYS})]
+        for name, arguments in named:
+            entries.append(
+                CatalogueEntry(
+                    name,
+                    formation,
+                    MappingProxyType(arguments),
+                    description,
+                    filename,
+                    float(order),
+                )
+            )
+    return tuple(entries)
 
 
 # --------------------------------------------------------------------------------------------
@@ -167,7 +325,7 @@ def _toml_numbers(data: dict[str, Any], key: str, path: Path, unit: str) -> list
         )
     out = []
     for i, v in enumerate(value):
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
+        if not _is_number(v):
             raise DataFileError(
                 f"{path}: field {key!r} entry {i} = {v!r} is not a number: write it in {unit}"
             )

@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+import shutil
+
 import numpy as np
 import pytest
 
+from modal_tbi._toml import read_toml
 from modal_tbi.errors import DataFileError, InvalidModelError, UnknownNameError
 from modal_tbi.trains import (
     CATALOGUE_NAMES,
+    DATA_DIR,
+    HSLM_SOURCE,
     Train,
     TrainSet,
     Vehicle,
@@ -23,7 +28,11 @@ from modal_tbi.trains import (
     train_from_toml,
     write_train_csv,
     write_train_toml,
+    yang_wu_vehicle,
 )
+from modal_tbi.trains import catalogue as catalogue_module
+from modal_tbi.trains import io as io_module
+from modal_tbi.trains.formations import FORMATIONS
 from modal_tbi.units import KN
 
 G = 9.81  # as used by ERRI D214 / domain brief
@@ -318,6 +327,146 @@ def test_unknown_name_suggestion():
         load_train("hslm-a11")
     with pytest.raises(InvalidModelError):
         load_train(12)
+
+
+# ------------------------------------------------------------------------------------------
+# The catalogue is discovered from the data files
+# ------------------------------------------------------------------------------------------
+
+
+def _declared_names(folder):
+    """Catalogue names declared by the [[catalogue]] tables of the TOML files in `folder`, in
+    listing order (catalogue_order, then file name), read with the plain TOML reader."""
+    files = []
+    for path in folder.glob("*.toml"):
+        data = read_toml(path)
+        names = []
+        for table in data.get("catalogue", []):
+            if "for_each_row_of" in table:
+                names += [row["name"] for row in data[table["for_each_row_of"]]]
+            else:
+                names.append(table["name"])
+        files.append((data.get("catalogue_order", float("inf")), path.name, names))
+    return [name for _, _, names in sorted(files) for name in names]
+
+
+def test_catalogue_names_are_the_declared_ones():
+    """A name is in the catalogue iff a data file declares it, in the same order as before."""
+    assert CATALOGUE_NAMES == _declared_names(DATA_DIR)
+    assert CATALOGUE_NAMES == [
+        "HSLM-A",
+        *(f"HSLM-A{k}" for k in range(1, 11)),
+        "ICE2",
+        "ICE2-24",
+        "ICE2-carriages",
+        "Eurostar",
+        "yang-wu-2001-vehicle",
+    ]
+
+
+@pytest.mark.parametrize("name", CATALOGUE_NAMES)
+def test_catalogue_entry_builds_with_description_and_source(name):
+    obj = load_train(name)
+    assert obj.name == name
+    assert obj.source
+    if isinstance(obj, TrainSet):
+        assert all(t.source for t in obj)
+    description = dict(list_trains())[name]
+    assert description and "{" not in description and "}" not in description
+
+
+def test_formation_registry():
+    assert set(FORMATIONS) == {"hslm_a", "hslm_a_set", "ice2", "eurostar", "train_file"}
+    assert read_toml(DATA_DIR / "hslm_a.toml")["source"] == HSLM_SOURCE
+
+
+YANG_WU_SOURCE = (
+    "Yang Y.B., Wu Y.S. (2001), A versatile element for analyzing vehicle-bridge interaction "
+    "response, Eng. Struct. 23, 452-469"
+)
+
+
+def test_yang_wu_vehicle_numbers_exact():
+    """Yang & Wu (2001): 5750 kg on 1595 kN/m, undamped, no wheel mass, load = the weight."""
+    for t in (yang_wu_vehicle(), load_train("Yang-Wu-2001-Vehicle")):
+        assert t.name == "yang-wu-2001-vehicle"
+        assert t.axle_positions.tolist() == [0.0]
+        assert t.axle_loads.tolist() == [5750.0 * 9.81]  # exactly, not approximately
+        assert t.source == YANG_WU_SOURCE and t.notes == "" and not t.approximate
+        assert [v.name for v in t.vehicles] == ["sprung mass"]
+        assert t.vehicles[0].data == VehicleData(
+            sprung_mass=5750.0,
+            unsprung_mass=0.0,
+            suspension_stiffness=1595e3,
+            suspension_damping=0.0,
+            source=YANG_WU_SOURCE,
+        )
+    # the data file is an ordinary user train file
+    assert train_from_toml(DATA_DIR / "yang-wu-2001-vehicle.toml").axle_loads[0] == 5750.0 * 9.81
+
+
+def _clear_caches():
+    catalogue_module._catalogue.cache_clear()
+    io_module.catalogue_entries.cache_clear()
+    io_module.catalogue_file.cache_clear()
+
+
+@pytest.fixture
+def data_dir(tmp_path, monkeypatch):
+    """An empty replacement for the catalogue data folder (caches cleared before and after)."""
+    folder = tmp_path / "trains"
+    folder.mkdir()
+    monkeypatch.setattr(io_module, "DATA_DIR", folder)
+    monkeypatch.setattr(catalogue_module, "DATA_DIR", folder)
+    _clear_caches()
+    yield folder
+    _clear_caches()
+
+
+def _names():
+    return [entry.name for entry in catalogue_module._catalogue().values()]
+
+
+def test_catalogue_follows_the_files(data_dir):
+    """Adding a data file adds its names; a file without [[catalogue]] adds none."""
+    shutil.copy(DATA_DIR / "eurostar.toml", data_dir)
+    (data_dir / "plain.toml").write_text("axle_positions_m = [0.0]\naxle_loads_kN = [1.0]\n")
+    assert _names() == ["Eurostar"]
+    mine = data_dir / "mine.toml"
+    mine.write_text(
+        'name = "My train"\nsource = "me"\n'
+        "axle_positions_m = [0.0, 2.5]\naxle_loads_kN = [100.0, 120.0]\n"
+        f'[[catalogue]]\nname = "My train"\nformation = "train_file"\nfile = "{mine.as_posix()}"\n'
+        'description = "mine: {summary}"\n'
+    )
+    _clear_caches()
+    assert _names() == ["Eurostar", "My train"]
+    t = load_train("my TRAIN")
+    assert t.name == "My train" and t.axle_loads.tolist() == [100e3, 120e3]
+    assert list_trains()[-1] == ("My train", "mine: 2 axles, 2.5 m")
+    with pytest.raises(UnknownNameError):
+        load_train("ICE2")
+
+
+@pytest.mark.parametrize(
+    ("entry", "match"),
+    [
+        ('name = "X"\nformation = "tgv"\ndescription = "x"', "'tgv' is not a formation rule"),
+        ('name = "X"\nformation = "ice2"\nwagons = 3\ndescription = "x"', "do not fit ice2"),
+        ('name = "X"\nformation = "eurostar"\ndescription = "{speed}"', "uses {speed}"),
+        ('name = "X"\nformation = "eurostar"', "'description' is missing"),
+        ('formation = "eurostar"\ndescription = "x"', "'name' is missing"),
+        ('name = "eurostar"\nformation = "eurostar"\ndescription = "x"', "already declared"),
+        ('name = "X"\nformation = "hslm_a"\nfor_each_row_of = "rows"\ndescription = "x"', "'name'"),
+        ('for_each_row_of = "rows"\nformation = "hslm_a"\ndescription = "x"', "no list of tables"),
+    ],
+)
+def test_catalogue_entry_errors(data_dir, entry, match):
+    shutil.copy(DATA_DIR / "eurostar.toml", data_dir)
+    (data_dir / "bad.toml").write_text("[[catalogue]]\n" + entry + "\n")
+    with pytest.raises(DataFileError, match=match) as info:
+        catalogue_module._catalogue()
+    assert "bad.toml" in str(info.value) and "\n" not in str(info.value)
 
 
 # ------------------------------------------------------------------------------------------
