@@ -9,7 +9,8 @@ linear over the step (first-order hold) and the vehicle units by average-acceler
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -17,7 +18,8 @@ from numpy.typing import NDArray
 from ...errors import SolverError
 from ...modes import ModeShapes
 from ..moving_forces import solve_modal
-from ..peaks import PeakResult, free_vibration_peaks, parabolic_peak
+from ..peaks import PeakResult
+from ._tracking import ContactTracker, HistoryRecorder, PeakTracker, free_vibration_tail
 
 if TYPE_CHECKING:
     from .problem import CoupledProblem
@@ -65,6 +67,360 @@ def foh_coefficients(omega: FloatArray, zeta: FloatArray, dt: FloatArray):
     return Phi, Ga, Gb
 
 
+@dataclass(frozen=True, slots=True)
+class _StepPlan:
+    """Everything `fixed_step` computes once, before its time loop, for all speeds at once.
+
+    Steps are uniform in *train position* (`ds`), so the set of wheels on the span at a step
+    (and their mode shapes) is the same for every speed; only the time step ``dt = ds / v``
+    and the coefficients that depend on it differ between speeds.
+    """
+
+    v: FloatArray  # (n_v,) speeds [m/s]
+    ds: float  # step in train position [m]
+    n_steps: int
+    s_end: float  # train position when the last wheel leaves the span [m]
+    dt: FloatArray  # (n_v,) time step per speed [s]
+    # exact first-order hold: [q, q']_{k+1} = Phi [q, q']_k + G0 g_k + G1 g_{k+1}
+    Phi: FloatArray  # (n_v, n_m, 2, 2)
+    G0: FloatArray  # (n_v, n_m, 2), multiplies g_k
+    # response of q, q', q'' at k+1 to g_{k+1} (the G1 column and the equation of motion)
+    gam_q: FloatArray  # (n_v, n_m)
+    gam_v: FloatArray
+    gam_a: FloatArray
+    w2: FloatArray  # (n_m,) omega^2
+    tzw: FloatArray  # (n_m,) 2 zeta omega
+    Minv: FloatArray  # (n_m,) 1 / modal mass
+    eye: FloatArray  # (1, n_m, n_m)
+    conv: float  # 1.0 with the convective terms, 0.0 without
+    # Newmark (average acceleration) for the vehicle units
+    a0: FloatArray  # (n_v,) 4 / dt^2
+    a1: FloatArray  # (n_v,) 2 / dt
+    Dinv: FloatArray | None  # (n_v, n_u, b, b) inverted K_u + a0 M_u + a1 C_u; None: no units
+    # wheels on the span after step k (CSR-like): rows starts[k]:starts[k+1] of jj (wheel
+    # indices) and of the shapes phi, phi', phi'' (n_rows, n_m) at their positions
+    jj: NDArray[np.int_]
+    ph: FloatArray
+    dph: FloatArray
+    d2ph: FloatArray
+    starts: NDArray[np.int_]
+    # step window of each unit (see `_unit_windows`); None: no units
+    unit_first: NDArray[np.int_] | None
+    unit_last: NDArray[np.int_] | None
+
+
+def _train_position_step(
+    pb: CoupledProblem, v: FloatArray, steps_per_period: float, v_ref: float | None
+) -> tuple[float, int, float]:
+    """Step in train position ds, number of steps and the exit position s_end.
+
+    ds is the time step bound times the reference speed (the lowest), rounded down so that
+    the steps end exactly when the last wheel leaves the span.
+    """
+    ms, vs = pb.ms, pb.vs
+    f_hi = pb.highest_frequency()
+    # the interaction force varies at the bridge frequencies: keep >= 40 steps per period
+    # of the first mode even when few modes are used
+    dt_max = min(1.0 / (steps_per_period * f_hi), 1.0 / (40.0 * float(ms.f[0])))
+    ds = float(v.min() if v_ref is None else min(v_ref, v.min())) * dt_max
+    s_end = vs.axle_positions[-1] + pb.L
+    n_steps = int(math.ceil(s_end / ds))
+    ds = s_end / n_steps
+    return ds, n_steps, s_end
+
+
+def _wheels_on_span(pb: CoupledProblem, ds: float, n_steps: int):
+    """Wheels on the span after each step and their mode shapes, flattened step by step
+    (`_StepPlan.jj`, ph, dph, d2ph, starts)."""
+    ks = np.arange(1, n_steps + 1)
+    xs = ks[:, None] * ds - pb.vs.axle_positions[None, :]
+    on = (xs >= 0) & (xs <= pb.L)
+    kk, jj = np.nonzero(on)
+    ph, dph, d2ph = shapes(pb.ms, np.clip(xs[kk, jj], 0, pb.L))
+    starts = np.searchsorted(kk, np.arange(n_steps + 1))
+    return jj, ph, dph, d2ph, starts
+
+
+def _unit_windows(pb: CoupledProblem, ds: float) -> tuple[NDArray[np.int_], NDArray[np.int_]]:
+    """Step window of each unit: from its first wheel's entry to its last wheel's exit.
+
+    Outside its window a unit is at rest (not yet arrived) or gone (no longer coupled), so only
+    the units in their window (contiguous, the units being ordered front to rear) are stepped.
+    """
+    vs = pb.vs
+    a_pos = vs.axle_positions
+    first_a = np.full(vs.n_units, np.inf)
+    last_a = np.full(vs.n_units, -np.inf)
+    has = vs.unit_of >= 0
+    np.minimum.at(first_a, vs.unit_of[has], a_pos[has])
+    np.maximum.at(last_a, vs.unit_of[has], a_pos[has])
+    unit_first = np.floor(first_a / ds).astype(int) - 1  # step k updates to s_{k+1}
+    unit_last = np.ceil((last_a + pb.L) / ds).astype(int)
+    if np.any(np.diff(unit_first) < 0) or np.any(np.diff(unit_last) < 0):  # pragma: no cover
+        raise SolverError("vehicle units must be ordered front to rear")
+    return unit_first, unit_last
+
+
+def _plan(
+    pb: CoupledProblem, v: FloatArray, steps_per_period: float, v_ref: float | None
+) -> _StepPlan:
+    """Precompute the step rule, the propagators and the wheel shapes (`_StepPlan`)."""
+    ms, vs = pb.ms, pb.vs
+    ds, n_steps, s_end = _train_position_step(pb, v, steps_per_period, v_ref)
+    dt = ds / v  # (n_v,)
+    # exact first-order-hold propagation of every mode at every speed
+    Phi, Ga, Gb = foh_coefficients(ms.omega, pb.zeta, dt)  # (n_v, n_m, 2, 2), (n_v, n_m, 2)
+    G0 = Ga - Gb  # multiplies g_k
+    G1 = Gb  # multiplies g_{k+1}
+    w2 = ms.omega**2
+    tzw = 2 * pb.zeta * ms.omega
+    gam_q, gam_v = G1[..., 0], G1[..., 1]  # (n_v, n_m)
+    gam_a = 1.0 - tzw * gam_v - w2 * gam_q
+    a0 = 4.0 / dt**2
+    a1 = 2.0 / dt
+    Dinv = unit_first = unit_last = None
+    if vs.n_units:
+        # the constant vehicle blocks are inverted once
+        D = (
+            vs.K_u[None]
+            + a0[:, None, None, None] * vs.M_u[None]
+            + a1[:, None, None, None] * vs.C_u[None]
+        )
+        Dinv = np.linalg.inv(D)  # (n_v, n_u, b, b)
+        unit_first, unit_last = _unit_windows(pb, ds)
+    jj, ph, dph, d2ph, starts = _wheels_on_span(pb, ds, n_steps)
+    return _StepPlan(
+        v=v,
+        ds=ds,
+        n_steps=n_steps,
+        s_end=s_end,
+        dt=dt,
+        Phi=Phi,
+        G0=G0,
+        gam_q=gam_q,
+        gam_v=gam_v,
+        gam_a=gam_a,
+        w2=w2,
+        tzw=tzw,
+        Minv=1.0 / ms.modal_mass,
+        eye=np.eye(ms.n_modes)[None],
+        conv=1.0 if pb.conv else 0.0,
+        a0=a0,
+        a1=a1,
+        Dinv=Dinv,
+        jj=jj,
+        ph=ph,
+        dph=dph,
+        d2ph=d2ph,
+        starts=starts,
+        unit_first=unit_first,
+        unit_last=unit_last,
+    )
+
+
+class _MFStates:
+    """Exact moving-force states q_MF, q_MF', q_MF'' (n_v, n_m) at the end of each step.
+
+    The closed form is evaluated for the next `chunk` steps and all speeds in one batch (cheap
+    per sample when batched, costly one step at a time); `at` must be called for k = 0, 1, ...
+    """
+
+    def __init__(self, pb: CoupledProblem, plan: _StepPlan) -> None:
+        self.mf = solve_modal(pb.ms, pb.vs.axle_positions, pb.vs.P, plan.v, pb.zeta)
+        self.plan = plan
+        self.n_m = pb.ms.n_modes
+        n_v = plan.v.size
+        self.chunk = max(1, min(plan.n_steps, 200_000 // max(n_v, 1)))
+        self.cache: list[FloatArray] = []
+        self.k_base = 0
+
+    def _fill(self, k: int) -> None:
+        plan, pos_ev, v = self.plan, self.mf.events.pos, self.plan.v
+        n_v = v.size
+        kc = np.arange(k + 1, min(k + self.chunk, plan.n_steps) + 1)
+        s_k = kc * plan.ds
+        ie_k = np.clip(np.searchsorted(pos_ev, s_k, side="right") - 1, 0, pos_ev.size - 1)
+        ivf = np.repeat(np.arange(n_v), kc.size)
+        tau = np.tile(s_k - pos_ev[ie_k], n_v) / v[ivf]
+        q0_, q1_, q2_ = self.mf.evaluate(ivf, np.tile(ie_k, n_v), tau, (0, 1, 2))
+        self.cache = [x.reshape(n_v, kc.size, self.n_m) for x in (q0_, q1_, q2_)]
+        self.k_base = k
+
+    def at(self, k: int):
+        """(q_MF, q_MF', q_MF'') after step k (views into the chunk)."""
+        if k % self.chunk == 0:
+            self._fill(k)
+        return (c_[:, k - self.k_base] for c_ in self.cache)
+
+
+def _bridge_predictor(plan: _StepPlan, q: FloatArray, qd: FloatArray, g: FloatArray):
+    """Interaction states q~, q~', q~'' at k+1 for g_{k+1} = 0 (exact first-order hold)."""
+    Phi, G0 = plan.Phi, plan.G0
+    Q0 = Phi[..., 0, 0] * q + Phi[..., 0, 1] * qd + G0[..., 0] * g
+    V0 = Phi[..., 1, 0] * q + Phi[..., 1, 1] * qd + G0[..., 1] * g
+    A0 = -plan.tzw * V0 - plan.w2 * Q0
+    return Q0, V0, A0
+
+
+class _UnitPrediction(NamedTuple):
+    """The units in their window at step k and their Newmark step without wheel forcing."""
+
+    ua: slice  # window of units (contiguous)
+    ya: FloatArray  # (n_v, n_ua, b) states at k
+    yda: FloatArray
+    ydda: FloatArray
+    Dia: FloatArray  # (n_v, n_ua, b, b) their inverted blocks
+    y_free: FloatArray  # (n_v, n_ua, b) y_{k+1} for zero wheel forcing
+
+
+class _Units:
+    """Vehicle-unit states y, y', y'' (n_v, n_u, b), stepped by average-acceleration Newmark,
+    and the peak car-body acceleration (None without units or body DOF)."""
+
+    def __init__(self, pb: CoupledProblem, plan: _StepPlan) -> None:
+        vs = pb.vs
+        self.vs, self.plan = vs, plan
+        n_v = plan.v.size
+        self.y = np.zeros((n_v, vs.n_units, vs.b))
+        self.yd = np.zeros_like(self.y)
+        self.ydd = np.zeros_like(self.y)
+        self.body = vs.body_dof
+        self.max_body = np.zeros(n_v) if (self.body is not None and vs.n_units) else None
+
+    def predict(self, k: int) -> _UnitPrediction | None:
+        """Units in their window at step k and their free Newmark step (None: no units)."""
+        plan, vs = self.plan, self.vs
+        if not vs.n_units:
+            return None
+        # units between their first wheel's entry and last wheel's exit (contiguous);
+        # the others are at rest (not yet arrived) or gone (no longer coupled)
+        lo = int(np.searchsorted(plan.unit_last, k, side="left"))
+        hi = int(np.searchsorted(plan.unit_first, k, side="right"))
+        ua = slice(lo, max(hi, lo))
+        ya, yda, ydda = self.y[:, ua], self.yd[:, ua], self.ydd[:, ua]
+        a0, a1, dt = plan.a0, plan.a1, plan.dt
+        Ry = np.einsum(
+            "uab,vub->vua",
+            vs.M_u[ua],
+            a0[:, None, None] * ya + (4.0 / dt)[:, None, None] * yda + ydda,
+        )
+        Ry += np.einsum("uab,vub->vua", vs.C_u[ua], a1[:, None, None] * ya + yda)
+        Dia = plan.Dinv[:, ua]
+        y_free = np.einsum("vuab,vub->vua", Dia, Ry)
+        return _UnitPrediction(ua, ya, yda, ydda, Dia, y_free)
+
+    def advance(self, pred: _UnitPrediction | None, y_new: FloatArray | None) -> None:
+        """Store y_{k+1} = `y_new` of the window and its Newmark velocity and acceleration."""
+        if pred is None or not y_new.shape[1]:
+            return
+        a1 = self.plan.a1
+        yd_new = a1[:, None, None] * (y_new - pred.ya) - pred.yda
+        ydd_new = a1[:, None, None] * (yd_new - pred.yda) - pred.ydda
+        ua = pred.ua
+        self.y[:, ua], self.yd[:, ua], self.ydd[:, ua] = y_new, yd_new, ydd_new
+        if self.max_body is not None:
+            self.max_body = np.maximum(self.max_body, np.abs(ydd_new[:, :, self.body]).max(axis=1))
+
+
+def _wheel_motion(plan: _StepPlan, pred, mfk, ph: FloatArray, dph: FloatArray, d2ph: FloatArray):
+    """Wheel displacement, velocity and acceleration at k+1, affine in g_{k+1}.
+
+    u = u0 + du . g per speed and wheel (du over modes), likewise u' and u'' (convective terms
+    v phi' and v^2 phi'' from the moving contact point).  Returns (u0, ud0, udd0) (n_v, n_J)
+    and (du, dud, dudd) (n_v, n_J, n_m).
+    """
+    Q0, V0, A0 = pred
+    qm, qmd, qmdd = mfk
+    v, conv = plan.v, plan.conv
+    vv = v[:, None]
+    gam_q, gam_v, gam_a = plan.gam_q, plan.gam_v, plan.gam_a
+    qt0, qtd0, qtdd0 = Q0 + qm, V0 + qmd, A0 + qmdd
+    u0 = qt0 @ ph.T
+    ud0 = qtd0 @ ph.T + conv * vv * (qt0 @ dph.T)
+    udd0 = qtdd0 @ ph.T + conv * (2 * vv * (qtd0 @ dph.T) + vv**2 * (qt0 @ d2ph.T))
+    du = ph[None] * gam_q[:, None, :]  # (v, j, m)
+    dud = ph[None] * gam_v[:, None, :] + conv * v[:, None, None] * dph[None] * gam_q[:, None, :]
+    dudd = ph[None] * gam_a[:, None, :] + conv * (
+        2 * v[:, None, None] * dph[None] * gam_v[:, None, :]
+        + (v**2)[:, None, None] * d2ph[None] * gam_q[:, None, :]
+    )
+    return (u0, ud0, udd0), (du, dud, dudd)
+
+
+def _unit_coupling(plan: _StepPlan, vs, J, units: _UnitPrediction, u0, ud0, du, dud, F0, dF):
+    """Condense the units with wheels in `J` into the wheel forces (F0, dF updated in place).
+
+    The unit forcing from its wheels, -(kvec u + cvec u'), is affine in g_{k+1}, hence so are
+    the units' y_{k+1} and y'_{k+1} and the suspension forces on the wheels.  Returns
+    (y_{k+1} at g = 0, dy/dg (n_v, n_ua, b, n_m)), or None if no wheel in J has a unit.
+    """
+    U = vs.unit_of[J]
+    act = U >= 0
+    if not np.any(act):
+        return None
+    Ja, inv = np.nonzero(act)[0], U[act] - units.ua.start  # units relative to the window
+    kv, cv = vs.kvec[J[act]], vs.cvec[J[act]]
+    n_v, n_ua, b = units.y_free.shape
+    n_m = du.shape[2]
+    f0 = np.zeros((n_v, n_ua, b))
+    np.add.at(
+        f0,
+        (slice(None), inv),
+        -(kv[None] * u0[:, Ja, None] + cv[None] * ud0[:, Ja, None]),
+    )
+    df = np.zeros((n_v, n_ua, b, n_m))
+    np.add.at(
+        df,
+        (slice(None), inv),
+        -(kv[None, :, :, None] * du[:, Ja, None, :] + cv[None, :, :, None] * dud[:, Ja, None, :]),
+    )
+    Dia, a1 = units.Dia, plan.a1
+    y_new = units.y_free + np.einsum("vuab,vub->vua", Dia, f0)
+    dyu = np.einsum("vuab,vubm->vuam", Dia, df)
+    # average acceleration: y'_{k+1} = a1 (y_{k+1} - y_k) - y'_k
+    yd0u = a1[:, None, None] * (y_new - units.ya) - units.yda
+    dydu = a1[:, None, None, None] * dyu
+    F0[:, Ja] -= np.einsum("jb,vjb->vj", kv, y_new[:, inv]) + np.einsum(
+        "jb,vjb->vj", cv, yd0u[:, inv]
+    )
+    dF[:, Ja] -= np.einsum("jb,vjbm->vjm", kv, dyu[:, inv]) + np.einsum(
+        "jb,vjbm->vjm", cv, dydu[:, inv]
+    )
+    return y_new, dyu
+
+
+def _wheel_coupling(
+    plan: _StepPlan, vs, J, sl: slice, pred, mfk, units: _UnitPrediction | None
+) -> tuple[FloatArray, FloatArray, FloatArray | None]:
+    """Solve the step for the modal interaction force g_{k+1} with the wheels `J` on the span.
+
+    Every state at k+1 is affine in g_{k+1}, so is every wheel force F_j = F0 + dF . g; with
+    g_{k+1} = (1/M) sum_j phi_j (F_j - P_j) (the moving-force part carries P_j) this is one
+    n_m x n_m solve per speed.  Returns g_{k+1}, the contact forces (n_v, n_J) and y_{k+1} of
+    the units' window (None without units).
+    """
+    P = vs.P
+    ph, dph, d2ph = plan.ph[sl], plan.dph[sl], plan.d2ph[sl]
+    mJ, cJ, kJ = vs.m[J], vs.c[J], vs.k[J]
+    (u0, ud0, udd0), (du, dud, dudd) = _wheel_motion(plan, pred, mfk, ph, dph, d2ph)
+    F0 = P[J][None] - (mJ * udd0 + cJ * ud0 + kJ * u0)
+    dF = -(mJ[None, :, None] * dudd + cJ[None, :, None] * dud + kJ[None, :, None] * du)
+    coupled = None
+    if units is not None:
+        coupled = _unit_coupling(plan, vs, J, units, u0, ud0, du, dud, F0, dF)
+    # g_{k+1} = (1/M) sum_j phi_j (F_j - P_j) ; MF carries P_j
+    Minv = plan.Minv
+    g0 = ((F0 - P[J][None]) @ ph) * Minv
+    T = np.einsum("jn,vjm->vnm", ph, dF) * Minv[None, :, None]
+    g_new = np.linalg.solve(plan.eye - T, g0[..., None])[..., 0]
+    Fc = F0 + np.einsum("vjm,vm->vj", dF, g_new)
+    if coupled is not None:
+        y_new = coupled[0] + np.einsum("vuam,vm->vua", coupled[1], g_new)
+    else:
+        y_new = None if units is None else units.y_free
+    return g_new, Fc, y_new
+
+
 def fixed_step(
     pb: CoupledProblem,
     speeds: FloatArray,
@@ -88,244 +444,60 @@ def fixed_step(
         Speed that sets the step in train position (default: the lowest of `speeds`); pass
         the same value to split one sweep into chunks with identical steps [m/s].
     """
-    ms, vs = pb.ms, pb.vs
+    vs = pb.vs
     v = np.asarray(speeds, dtype=float)
-    n_v, n_m = v.size, ms.n_modes
-    n_obs = phi_obs.shape[0]
-    f_hi = pb.highest_frequency()
-    # the interaction force varies at the bridge frequencies: keep >= 40 steps per period
-    # of the first mode even when few modes are used
-    dt_max = min(1.0 / (steps_per_period * f_hi), 1.0 / (40.0 * float(ms.f[0])))
-    ds = float(v.min() if v_ref is None else min(v_ref, v.min())) * dt_max
-    s_end = vs.axle_positions[-1] + pb.L
-    n_steps = int(math.ceil(s_end / ds))
-    ds = s_end / n_steps
-    dt = ds / v  # (n_v,)
-    # exact first-order-hold propagation of every mode at every speed
-    Phi, Ga, Gb = foh_coefficients(ms.omega, pb.zeta, dt)  # (n_v, n_m, 2, 2), (n_v, n_m, 2)
-    G0 = Ga - Gb  # multiplies g_k
-    G1 = Gb  # multiplies g_{k+1}
-    w2 = ms.omega**2
-    tzw = 2 * pb.zeta * ms.omega
-    gam_q, gam_v = G1[..., 0], G1[..., 1]  # (n_v, n_m)
-    gam_a = 1.0 - tzw * gam_v - w2 * gam_q
-    # Newmark (average acceleration) for the vehicle units
-    a0 = 4.0 / dt**2
-    a1 = 2.0 / dt
-    conv = 1.0 if pb.conv else 0.0
-    nu, b = vs.n_units, vs.b
-    if nu:
-        D = (
-            vs.K_u[None]
-            + a0[:, None, None, None] * vs.M_u[None]
-            + a1[:, None, None, None] * vs.C_u[None]
-        )
-        Dinv = np.linalg.inv(D)  # (n_v, n_u, b, b)
-    mf = solve_modal(ms, vs.axle_positions, vs.P, v, pb.zeta)
-    pos_ev = mf.events.pos
-    chunk = max(1, min(n_steps, 200_000 // max(n_v, 1)))
-    q = np.zeros((n_v, n_m))  # interaction part q~ (total = MF + q~)
+    plan = _plan(pb, v, steps_per_period, v_ref)
+    ds, n_v, n_obs = plan.ds, v.size, phi_obs.shape[0]
+    mf = _MFStates(pb, plan)
+    units = _Units(pb, plan)
+    q = np.zeros((n_v, pb.ms.n_modes))  # interaction part q~ (total = MF + q~)
     qd = np.zeros_like(q)
     qdd = np.zeros_like(q)
     g = np.zeros_like(q)  # interaction modal force per unit modal mass at the current step
-    y = np.zeros((n_v, nu, b))
-    yd = np.zeros_like(y)
-    ydd = np.zeros_like(y)
-    a_pos, P = vs.axle_positions, vs.P
-    ks = np.arange(1, n_steps + 1)
-    xs = ks[:, None] * ds - a_pos[None, :]
-    on = (xs >= 0) & (xs <= pb.L)
-    kk, jj = np.nonzero(on)
-    ph_all, dph_all, d2ph_all = shapes(ms, np.clip(xs[kk, jj], 0, pb.L))
-    starts = np.searchsorted(kk, np.arange(n_steps + 1))
-    best = {p: np.zeros((n_v, n_obs)) for p in (0, 2)}
-    best_t = {p: np.zeros((n_v, n_obs)) for p in (0, 2)}
-    prev = {p: np.zeros((n_v, n_obs)) for p in (0, 2)}
-    nb_prev = {p: np.zeros((n_v, n_obs)) for p in (0, 2)}
-    nb_next = {p: np.zeros((n_v, n_obs)) for p in (0, 2)}
-    pending = {p: np.zeros((n_v, n_obs), dtype=bool) for p in (0, 2)}
-    min_ratio = np.full(n_v, np.inf)
-    min_axle = np.zeros(n_v, dtype=int)
-    min_x = np.zeros(n_v)
-    body = vs.body_dof
-    max_body = np.zeros(n_v) if (body is not None and nu) else None
-    hist: dict | None = {k: [] for k in ("t", "q", "qdd", "contact", "y")} if record else None
-    Minv = 1.0 / ms.modal_mass
-    vv = v[:, None]
-    eye = np.eye(n_m)[None]
-    if nu:
-        # step window of each unit: from its first wheel's entry to its last wheel's exit
-        first_a = np.full(nu, np.inf)
-        last_a = np.full(nu, -np.inf)
-        has = vs.unit_of >= 0
-        np.minimum.at(first_a, vs.unit_of[has], a_pos[has])
-        np.maximum.at(last_a, vs.unit_of[has], a_pos[has])
-        unit_first = np.floor(first_a / ds).astype(int) - 1  # step k updates to s_{k+1}
-        unit_last = np.ceil((last_a + pb.L) / ds).astype(int)
-        if np.any(np.diff(unit_first) < 0) or np.any(np.diff(unit_last) < 0):  # pragma: no cover
-            raise SolverError("vehicle units must be ordered front to rear")
-    else:
-        lo = 0
-    for k in range(n_steps):
-        if k % chunk == 0:  # exact MF states at the next `chunk` steps, all speeds
-            kc = np.arange(k + 1, min(k + chunk, n_steps) + 1)
-            s_k = kc * ds
-            ie_k = np.clip(np.searchsorted(pos_ev, s_k, side="right") - 1, 0, pos_ev.size - 1)
-            ivf = np.repeat(np.arange(n_v), kc.size)
-            tau = np.tile(s_k - pos_ev[ie_k], n_v) / v[ivf]
-            q0_, q1_, q2_ = mf.evaluate(ivf, np.tile(ie_k, n_v), tau, (0, 1, 2))
-            cache = [x.reshape(n_v, kc.size, n_m) for x in (q0_, q1_, q2_)]
-            k_base = k
-        qm, qmd, qmdd = (c_[:, k - k_base] for c_ in cache)
-        # predictors: bridge states at k+1 for g_{k+1} = 0 (exact FOH), unit rhs
-        Q0 = Phi[..., 0, 0] * q + Phi[..., 0, 1] * qd + G0[..., 0] * g
-        V0 = Phi[..., 1, 0] * q + Phi[..., 1, 1] * qd + G0[..., 1] * g
-        A0 = -tzw * V0 - w2 * Q0
-        sl = slice(starts[k], starts[k + 1])
-        J = jj[sl]
-        ph, dph, d2ph = ph_all[sl], dph_all[sl], d2ph_all[sl]
-        if nu:
-            # units between their first wheel's entry and last wheel's exit (contiguous);
-            # the others are at rest (not yet arrived) or gone (no longer coupled)
-            lo = int(np.searchsorted(unit_last, k, side="left"))
-            hi = int(np.searchsorted(unit_first, k, side="right"))
-            ua = slice(lo, max(hi, lo))
-            ya, yda, ydda = y[:, ua], yd[:, ua], ydd[:, ua]
-            Ry = np.einsum(
-                "uab,vub->vua",
-                vs.M_u[ua],
-                a0[:, None, None] * ya + (4.0 / dt)[:, None, None] * yda + ydda,
-            )
-            Ry += np.einsum("uab,vub->vua", vs.C_u[ua], a1[:, None, None] * ya + yda)
-            Dia = Dinv[:, ua]
-            y_new = np.einsum("vuab,vub->vua", Dia, Ry)
+    disp, acc = PeakTracker(n_v, n_obs), PeakTracker(n_v, n_obs)
+    contact = ContactTracker(n_v)
+    hist = HistoryRecorder(vs.P, vs.n_units) if record else None
+    for k in range(plan.n_steps):
+        qm, qmd, qmdd = mf.at(k)
+        Q0, V0, A0 = _bridge_predictor(plan, q, qd, g)
+        sl = slice(plan.starts[k], plan.starts[k + 1])
+        J = plan.jj[sl]
+        pred = units.predict(k)
+        Fc = None
         if J.size:
-            mJ, cJ, kJ = vs.m[J], vs.c[J], vs.k[J]
-            # wheel motion: u = u0 + du . g (per speed, wheel; du over modes)
-            qt0, qtd0, qtdd0 = Q0 + qm, V0 + qmd, A0 + qmdd
-            u0 = qt0 @ ph.T
-            ud0 = qtd0 @ ph.T + conv * vv * (qt0 @ dph.T)
-            udd0 = qtdd0 @ ph.T + conv * (2 * vv * (qtd0 @ dph.T) + vv**2 * (qt0 @ d2ph.T))
-            du = ph[None] * gam_q[:, None, :]  # (v, j, m)
-            dud = (
-                ph[None] * gam_v[:, None, :]
-                + conv * v[:, None, None] * dph[None] * gam_q[:, None, :]
-            )
-            dudd = ph[None] * gam_a[:, None, :] + conv * (
-                2 * v[:, None, None] * dph[None] * gam_v[:, None, :]
-                + (v**2)[:, None, None] * d2ph[None] * gam_q[:, None, :]
-            )
-            F0 = P[J][None] - (mJ * udd0 + cJ * ud0 + kJ * u0)
-            dF = -(mJ[None, :, None] * dudd + cJ[None, :, None] * dud + kJ[None, :, None] * du)
-            U = vs.unit_of[J] if nu else np.full(J.size, -1)
-            act = U >= 0
-            if np.any(act):
-                Ja, inv = np.nonzero(act)[0], U[act] - lo  # units relative to the window
-                kv, cv = vs.kvec[J[act]], vs.cvec[J[act]]
-                n_ua = y_new.shape[1]
-                # unit forcing from its wheels: -(kvec u + cvec u'), affine in g
-                f0 = np.zeros((n_v, n_ua, b))
-                np.add.at(
-                    f0,
-                    (slice(None), inv),
-                    -(kv[None] * u0[:, Ja, None] + cv[None] * ud0[:, Ja, None]),
-                )
-                df = np.zeros((n_v, n_ua, b, n_m))
-                np.add.at(
-                    df,
-                    (slice(None), inv),
-                    -(
-                        kv[None, :, :, None] * du[:, Ja, None, :]
-                        + cv[None, :, :, None] * dud[:, Ja, None, :]
-                    ),
-                )
-                y_new = y_new + np.einsum("vuab,vub->vua", Dia, f0)
-                dyu = np.einsum("vuab,vubm->vuam", Dia, df)
-                # average acceleration: y'_{k+1} = a1 (y_{k+1} - y_k) - y'_k
-                yd0u = a1[:, None, None] * (y_new - ya) - yda
-                dydu = a1[:, None, None, None] * dyu
-                F0[:, Ja] -= np.einsum("jb,vjb->vj", kv, y_new[:, inv]) + np.einsum(
-                    "jb,vjb->vj", cv, yd0u[:, inv]
-                )
-                dF[:, Ja] -= np.einsum("jb,vjbm->vjm", kv, dyu[:, inv]) + np.einsum(
-                    "jb,vjbm->vjm", cv, dydu[:, inv]
-                )
-            # g_{k+1} = (1/M) sum_j phi_j (F_j - P_j) ; MF carries P_j
-            g0 = ((F0 - P[J][None]) @ ph) * Minv
-            T = np.einsum("jn,vjm->vnm", ph, dF) * Minv[None, :, None]
-            g_new = np.linalg.solve(eye - T, g0[..., None])[..., 0]
-            Fc = F0 + np.einsum("vjm,vm->vj", dF, g_new)
-            ratio = Fc / P[J][None]
-            i = np.argmin(ratio, axis=1)
-            r = ratio[np.arange(n_v), i]
-            upd = r < min_ratio
-            min_ratio = np.where(upd, r, min_ratio)
-            min_axle = np.where(upd, J[i], min_axle)
-            min_x = np.where(upd, (k + 1) * ds - a_pos[J[i]], min_x)
-            if nu and np.any(act):
-                y_new = y_new + np.einsum("vuam,vm->vua", dyu, g_new)
+            g_new, Fc, y_new = _wheel_coupling(plan, vs, J, sl, (Q0, V0, A0), (qm, qmd, qmdd), pred)
+            contact.update(Fc, J, vs.P, (k + 1) * ds, vs.axle_positions)
         else:
             g_new = np.zeros_like(g)
-        q_new = Q0 + gam_q * g_new
-        qd_new = V0 + gam_v * g_new
-        qdd = A0 + gam_a * g_new
+            y_new = None if pred is None else pred.y_free
+        q_new = Q0 + plan.gam_q * g_new
+        qd_new = V0 + plan.gam_v * g_new
+        qdd = A0 + plan.gam_a * g_new
         q, qd, g = q_new, qd_new, g_new
-        if nu and y_new.shape[1]:
-            yd_new = a1[:, None, None] * (y_new - ya) - yda
-            ydd_new = a1[:, None, None] * (yd_new - yda) - ydda
-            y[:, ua], yd[:, ua], ydd[:, ua] = y_new, yd_new, ydd_new
-            if max_body is not None:
-                max_body = np.maximum(max_body, np.abs(ydd_new[:, :, body]).max(axis=1))
+        units.advance(pred, y_new)
         t_now = (k + 1) * ds / v
         qt, qtd, qtdd = q + qm, qd + qmd, qdd + qmdd
-        for p, val in ((0, qt @ phi_obs.T), (2, qtdd @ phi_obs.T)):
-            av = np.abs(val)
-            nb_next[p] = np.where(pending[p], av, nb_next[p])
-            upd = av > best[p]
-            pending[p] = upd
-            if np.any(upd):
-                best[p] = np.where(upd, av, best[p])
-                best_t[p] = np.where(upd, t_now[:, None], best_t[p])
-                nb_prev[p] = np.where(upd, prev[p], nb_prev[p])
-                nb_next[p] = np.where(upd, 0.0, nb_next[p])
-            prev[p] = av
+        disp.update(np.abs(qt @ phi_obs.T), t_now)
+        acc.update(np.abs(qtdd @ phi_obs.T), t_now)
         if hist is not None:
-            hist["t"].append(t_now[0])
-            hist["q"].append(qt[0].copy())
-            hist["qdd"].append(qtdd[0].copy())
-            hist["y"].append(y[0].ravel().copy() if nu else np.zeros(0))
-            cf = P.astype(float).copy()
-            if J.size:
-                cf[J] = Fc[0]
-            hist["contact"].append(cf)
-    for p in (0, 2):  # parabolic refinement of the sampled maxima
-        y0_, y1_, y2_ = nb_prev[p], best[p], nb_next[p]
-        best[p], sh = parabolic_peak(y0_, y1_, y2_, (y0_ > 0) & (y2_ > 0))
-        best_t[p] = best_t[p] + sh * dt[:, None]
-    t_exit = s_end / v
-    fv = free_vibration_peaks(ms, pb.zeta, qt, qtd, phi_obs, best)
-    for p in (0, 2):
-        val, tau = fv[p]
-        upd = val > best[p]
-        best[p] = np.where(upd, val, best[p])
-        best_t[p] = np.where(upd, t_exit[:, None] + tau, best_t[p])
-    history = None
-    if hist is not None:
-        history = {k: np.array(x) for k, x in hist.items()}
-        for key in ("q", "qdd", "contact", "y"):
-            history[key] = history[key].T
+            hist.append(t_now, qt, qtdd, units.y, J, Fc)
+    disp.refine(plan.dt)  # parabolic refinement of the sampled maxima
+    acc.refine(plan.dt)
+    best, best_t = {0: disp.best, 2: acc.best}, {0: disp.best_t, 2: acc.best_t}
+    t_exit = plan.s_end / v
+    free_vibration_tail(pb.ms, pb.zeta, qt, qtd, phi_obs, best, best_t, t_exit[:, None])
     return PeakResult(
         acceleration=best[2],
         displacement=best[0],
         acceleration_time=best_t[2],
         displacement_time=best_t[0],
-        min_contact_ratio=min_ratio,
-        min_contact_axle=min_axle,
-        min_contact_x=min_x,
-        max_body_acc=max_body,
-        n_steps=n_steps,
-        dt=dt,
-        history=history,
+        min_contact_ratio=contact.min_ratio,
+        min_contact_axle=contact.min_axle,
+        min_contact_x=contact.min_x,
+        max_body_acc=units.max_body,
+        n_steps=plan.n_steps,
+        dt=plan.dt,
+        history=None if hist is None else hist.arrays(),
     )
 
 
