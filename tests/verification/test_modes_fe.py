@@ -2,8 +2,8 @@
 
 ``modal_tbi.bridges`` / ``modal_tbi.modes`` compute the modes of simply supported and
 spring-supported Euler-Bernoulli beams (portal-frame equivalents, domain brief section 2) from
-the exact segment solution. This module checks them against a finite-element model written here
-and sharing no code with the package:
+the exact segment solution. This module checks them against a finite-element model sharing no
+code with the package (``tests/references/fe.py``, the test suite's one FE reference):
 
 * Hermite cubic beam elements with the consistent mass matrix (the element matrices are the
   exact integrals for a uniform segment, e.g. Przemieniecki, *Theory of Matrix Structural
@@ -17,7 +17,8 @@ and sharing no code with the package:
 
 A second, non-FE reference for the frequencies is a transfer-matrix solution in 50-digit
 ``mpmath`` arithmetic (Krylov-Duncan functions per uniform segment, secant iteration on the
-2 x 2 boundary determinant), which the FE model matches to <= 6.4e-8 in every case below.
+2 x 2 boundary determinant; ``tests/references/beam_exact.py``, with the classical clamped
+solutions), which the FE model matches to <= 6.4e-8 in every case below.
 
 Numerics of the FE model. Solved naively, ``eigh`` loses the lowest eigenvalues to rounding:
 its absolute error is about ``eps * lambda_max`` and ``lambda_max`` grows as ``h**-4`` (with 400
@@ -56,15 +57,16 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
 
-import mpmath
 import numpy as np
 import pytest
-import scipy.linalg as sla
-from scipy import optimize
 
 from modal_tbi.bridges import SimplySupportedBeam, SpringSupportedBeam, Support
+from tests.references import beam_exact
+from tests.references import fe as fe_ref
+from tests.references.beam_exact import clamped_roots as _clamped_roots
+from tests.references.beam_exact import clamped_shape as _clamped_shape
+from tests.references.fe import End, FEModes
 
 N_EL = 400  # elements over the span (element length L / N_EL on the deck)
 N_MODES = 12
@@ -75,53 +77,10 @@ MAC_MIN = 0.9999
 ONE_MINUS_MAC_MAX = 1e-10
 
 # ---------------------------------------------------------------------------------------------
-# The finite-element model
+# The finite-element model (tests/references/fe.py) and the mesh used here
 # ---------------------------------------------------------------------------------------------
 
 
-class End(NamedTuple):
-    """Support data, the same meaning as `modal_tbi.bridges.Support` (SI units)."""
-
-    k_v: float = math.inf  # N/m
-    k_phi: float = 0.0  # N m/rad
-    mass: float = 0.0  # kg
-    mass_length: float = 0.0  # m
-
-
-# Hermite cubic element on [0, h], DOFs (w1, h*theta1, w2, h*theta2), unit EI and mu:
-# K_e = EI/h^3 * _KE, M_e = mu h * _ME (exact integrals of the cubic shape functions).
-_KE = np.array([[12, 6, -12, 6], [6, 4, -6, 2], [-12, -6, 12, -6], [6, 2, -6, 4]], dtype=float)
-_ME = (
-    np.array(
-        [[156, 22, 54, -13], [22, 4, 13, -3], [54, 13, 156, -22], [-13, -3, -22, 4]], dtype=float
-    )
-    / 420.0
-)
-# Second derivatives (d^2/dxi^2) of the shape functions at the two Gauss points of [0, 1]; the
-# curvature is linear on an element, so two points integrate EI w''^2 exactly.
-_GAUSS = np.array([0.5 - 0.5 / math.sqrt(3.0), 0.5 + 0.5 / math.sqrt(3.0)])
-_B2 = np.stack([-6 + 12 * _GAUSS, -4 + 6 * _GAUSS, 6 - 12 * _GAUSS, -2 + 6 * _GAUSS], axis=1)
-
-
-@dataclass(frozen=True)
-class FEModes:
-    """FE modes: ``x`` nodes [m] (n_nodes,); ``omega`` [rad/s] (n,); ``w`` nodal translations
-    (n, n_nodes) and ``theta`` nodal rotations [1/m] (n, n_nodes) of each FE eigenvector;
-    ``generalized_mass`` [kg] (n,) = v^T M v of those vectors (consistent mass + point masses).
-    """
-
-    x: np.ndarray
-    omega: np.ndarray
-    w: np.ndarray
-    theta: np.ndarray
-    generalized_mass: np.ndarray
-
-    @property
-    def f(self) -> np.ndarray:
-        return self.omega / (2 * np.pi)
-
-
-@functools.lru_cache(maxsize=128)
 def fe_modes(
     span: float,
     EI: float,
@@ -131,76 +90,9 @@ def fe_modes(
     n_el: int = N_EL,
     n_modes: int = N_MODES,
 ) -> FEModes:
-    """Lowest `n_modes` modes of the beam by Hermite cubic finite elements.
-
-    Solved in the dimensionless form x/L, EI = 1, mu = 1 (stiffness unit EI/L^3, mass unit
-    mu L, eigenvalue lambda = omega^2 mu L^4 / EI); rotation DOFs are L dw/dx.
-    """
-    L = span
-    a, b = left.mass_length / L, right.mass_length / L
-    breaks = [0.0] + ([a] if a > 0 else []) + ([1.0 - b] if b > 0 else []) + [1.0]
-    xs, mu_el = [0.0], []
-    for x0, x1 in zip(breaks[:-1], breaks[1:], strict=True):
-        xm = 0.5 * (x0 + x1)
-        mu_rel = 1.0
-        if a > 0 and xm < a:
-            mu_rel += left.mass / (mu * L) / a
-        if b > 0 and xm > 1.0 - b:
-            mu_rel += right.mass / (mu * L) / b
-        n = max(2, math.ceil((x1 - x0) * n_el * mu_rel**0.25 - 1e-9))
-        xs.extend(np.linspace(x0, x1, n + 1)[1:])
-        mu_el += [mu_rel] * n
-    x = np.array(xs)
-    h = np.diff(x)
-    n_nodes, n_dof = x.size, 2 * x.size
-    K = np.zeros((n_dof, n_dof))
-    M = np.zeros((n_dof, n_dof))
-    for e, (he, me) in enumerate(zip(h, mu_el, strict=True)):
-        T = np.outer([1, he, 1, he], [1, he, 1, he])
-        s = slice(2 * e, 2 * e + 4)
-        K[s, s] += _KE / he**3 * T
-        M[s, s] += _ME * me * he * T
-    keep = np.ones(n_dof, dtype=bool)
-    springs = []  # (dof, dimensionless stiffness)
-    for node, end in ((0, left), (n_nodes - 1, right)):
-        for dof, k, unit in ((2 * node, end.k_v, EI / L**3), (2 * node + 1, end.k_phi, EI / L)):
-            if math.isinf(k):
-                keep[dof] = False
-            elif k > 0:
-                K[dof, dof] += k / unit
-                springs.append((dof, k / unit))
-        if end.mass_length == 0.0:
-            M[2 * node, 2 * node] += end.mass / (mu * L)
-    Kr, Mr = K[np.ix_(keep, keep)], M[np.ix_(keep, keep)]
-    p = min(n_modes + 10, int(keep.sum()))
-    _, V = sla.eigh(Kr, Mr, subset_by_index=[0, p - 1])
-    # one inverse-iteration step (shift 1 keeps K + M positive definite for any springs)
-    V = sla.solve(Kr + Mr, Mr @ V, assume_a="pos")
-    full = np.zeros((n_dof, p))
-    full[keep] = V
-
-    def projected(Z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        Kp = np.zeros((p, p))
-        for e, he in enumerate(h):
-            curv = _B2 @ (Z[2 * e : 2 * e + 4] * np.array([1, he, 1, he])[:, None]) / he**2
-            Kp += 0.5 * he * curv.T @ curv
-        for dof, k in springs:
-            Kp += k * np.outer(Z[dof], Z[dof])
-        return Kp, Z.T @ M @ Z
-
-    Kp, Mp = projected(full)
-    _, Y = sla.eigh(Kp, Mp)
-    full = full @ Y
-    Kp, Mp = projected(full)
-    lam = np.diag(Kp) / np.diag(Mp)
-    order = np.argsort(lam)[:n_modes]
-    return FEModes(
-        x=x * L,
-        omega=np.sqrt(lam[order] * EI / (mu * L**4)),
-        w=full[0::2, order].T.copy(),
-        theta=full[1::2, order].T / L,
-        generalized_mass=np.diag(Mp)[order] * mu * L,
-    )
+    """Lowest `n_modes` modes of the beam by Hermite cubic finite elements
+    (`tests.references.fe.fe_modes`, cached there)."""
+    return fe_ref.fe_modes(span, EI, mu, left, right, n_el, n_modes)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -362,90 +254,17 @@ def _fe_error_estimate(case: Case) -> np.ndarray:
     return np.abs(coarse.omega / fine.omega - 1.0) / 15.0
 
 
-def _mp_transfer(beta, ell):
-    """Exact transfer matrix of y = (w, w', w'', w''') over a uniform segment with
-    w'''' = beta^4 w (Krylov-Duncan functions), in mpmath arithmetic."""
-    z = beta * ell
-    ch, sh, c, s = mpmath.cosh(z), mpmath.sinh(z), mpmath.cos(z), mpmath.sin(z)
-    k1, k2, k3, k4 = (ch + c) / 2, (sh + s) / 2, (ch - c) / 2, (sh - s) / 2
-    b = beta
-    return mpmath.matrix(
-        [
-            [k1, k2 / b, k3 / b**2, k4 / b**3],
-            [b * k4, k1, k2 / b, k3 / b**2],
-            [b**2 * k3, b * k4, k1, k2 / b],
-            [b**3 * k2, b**2 * k3, b * k4, k1],
-        ]
-    )
-
-
-def _end_point_mass(end: End) -> float:
-    return end.mass if end.mass_length == 0 else 0.0
-
-
-def _mp_frequency_determinant(case: Case, omega):
-    """Frequency determinant of the beam by transfer matrices (mpmath, current precision).
-
-    Boundary conditions (variation of the energy with springs and end point masses m_p):
-    x = 0: EI w'' = k_phi w', EI w''' = -(k_v - m_p omega^2) w;
-    x = L: EI w'' = -k_phi w', EI w''' = (k_v - m_p omega^2) w;
-    a rigid DOF replaces its condition by w = 0 or w' = 0.
-    """
-    EI, omega = mpmath.mpf(case.EI), mpmath.mpf(omega)
-    a, b = case.left.mass_length, case.right.mass_length
-    segments = [(case.span - a - b, case.mu)]
-    if a > 0:
-        segments.insert(0, (a, case.mu + case.left.mass / a))
-    if b > 0:
-        segments.append((b, case.mu + case.right.mass / b))
-    T = mpmath.eye(4)
-    for ell, m in segments:
-        T = _mp_transfer((m * omega**2 / EI) ** mpmath.mpf(0.25), mpmath.mpf(ell)) * T
-    left, right = case.left, case.right
-    rows = []
-    for u0, u1 in ((1, 0), (0, 1)):  # two independent states satisfying the left conditions
-        if math.isinf(left.k_v):
-            w, w3 = 0, u0
-        else:
-            w, w3 = u0, -(left.k_v - _end_point_mass(left) * omega**2) * u0 / EI
-        if math.isinf(left.k_phi):
-            w1, w2 = 0, u1
-        else:
-            w1, w2 = u1, left.k_phi * u1 / EI
-        y = T * mpmath.matrix([w, w1, w2, w3])
-        if math.isinf(right.k_v):
-            r_v = y[0]
-        else:
-            r_v = EI * y[3] - (right.k_v - _end_point_mass(right) * omega**2) * y[0]
-        r_phi = y[1] if math.isinf(right.k_phi) else EI * y[2] + right.k_phi * y[1]
-        rows.append((r_v, r_phi))
-    return rows[0][0] * rows[1][1] - rows[0][1] * rows[1][0]
-
-
 @functools.lru_cache(maxsize=64)
 def _mp_frequencies(case_id: str) -> np.ndarray:
     """Natural frequencies [rad/s] of CASES[case_id] by the secant method on the 50-digit
-    transfer-matrix determinant, started at the FE frequency and 1e-6 above it (FE error
-    < 1e-7 while modes are > 1e-2 apart, so each start converges to its own root; the tests
-    check that the root stays within 1e-6 of the FE value). Converged to |d omega| < 1e-30
-    omega."""
+    transfer-matrix determinant (`tests.references.beam_exact.mp_frequencies`), started at the
+    FE frequency and 1e-6 above it (FE error < 1e-7 while modes are > 1e-2 apart, so each start
+    converges to its own root; the tests check that the root stays within 1e-6 of the FE
+    value). Converged to |d omega| < 1e-30 omega."""
     case = CASES[case_id]
-    out = []
-    with mpmath.workdps(50):
-        for w_fe in case.fe().omega:
-            w0, w1 = mpmath.mpf(w_fe), mpmath.mpf(w_fe) * (1 + mpmath.mpf(1e-6))
-            f0, f1 = (_mp_frequency_determinant(case, w) for w in (w0, w1))
-            for _ in range(60):
-                if f1 == f0:
-                    break
-                w0, w1 = w1, w1 - f1 * (w1 - w0) / (f1 - f0)
-                f0, f1 = f1, _mp_frequency_determinant(case, w1)
-                if abs(w1 - w0) < mpmath.mpf(10) ** -30 * abs(w1):
-                    break
-            else:  # pragma: no cover
-                raise RuntimeError(f"{case_id}: secant did not converge near {w_fe} rad/s")
-            out.append(float(w1))
-    return np.array(out)
+    return beam_exact.mp_frequencies(
+        case.span, case.EI, case.mu, case.left, case.right, case.fe().omega, dps=50
+    )
 
 
 # ---------------------------------------------------------------------------------------------
@@ -480,40 +299,6 @@ def test_fe_reproduces_simply_supported_closed_form():
         assert abs(c**2 * fine.generalized_mass[i] / (MU0 * L0 / 2) - 1) < 3e-7
         d_exact = (n[i] * np.pi / L0) * np.cos(n[i] * np.pi * fine.x / L0)
         assert np.max(np.abs(c * fine.theta[i] - d_exact)) < 2e-7 * n[i] * np.pi / L0
-
-
-def _clamped_roots(sign: float, count: int) -> np.ndarray:
-    """Roots beta L of cos(z) cosh(z) = sign (+1 clamped-clamped, -1 clamped-free)."""
-    roots = []
-    for k in range(count):
-        guess = (k + 1.5) * np.pi if sign > 0 else (k + 0.5) * np.pi
-        roots.append(
-            optimize.brentq(
-                lambda z: np.cos(z) - sign / np.cosh(z), guess - 1.2, guess + 1.2, xtol=1e-15
-            )
-        )
-    return np.array(roots)
-
-
-def _clamped_shape(z: float, s: np.ndarray, sign: float) -> tuple[np.ndarray, np.ndarray]:
-    """Classical shape phi = cosh zs - cos zs - sigma (sinh zs - sin zs) and d phi / ds for
-    clamped-clamped (sign = +1) or clamped-free (sign = -1), s = x / L, z = beta L.
-
-    Normalised so that int_0^1 phi^2 ds = 1. Written with e^{z(s-1)} and e^{-zs} (bounded)
-    instead of cosh - sigma sinh, which cancels catastrophically for z > 20.
-    """
-    e1, e2 = np.exp(-z), np.exp(-2 * z)
-    if sign > 0:  # sigma = (cosh z - cos z) / (sinh z - sin z)
-        sigma = (1 - 2 * e1 * np.cos(z) + e2) / (1 - 2 * e1 * np.sin(z) - e2)
-        grow = (np.cos(z) - np.sin(z) - e1) / (1 - e2 - 2 * np.sin(z) * e1)
-    else:  # sigma = (cosh z + cos z) / (sinh z + sin z)
-        sigma = (1 + 2 * e1 * np.cos(z) + e2) / (1 + 2 * e1 * np.sin(z) - e2)
-        grow = (np.sin(z) - np.cos(z) - e1) / (1 - e2 + 2 * np.sin(z) * e1)
-    # cosh zs - sigma sinh zs = grow e^{z(s-1)} + (1 + sigma)/2 e^{-zs}, grow = (1-sigma) e^z / 2
-    up, down = grow * np.exp(z * (s - 1)), 0.5 * (1 + sigma) * np.exp(-z * s)
-    phi = up + down - np.cos(z * s) + sigma * np.sin(z * s)
-    dphi = z * (up - down + np.sin(z * s) + sigma * np.cos(z * s))
-    return phi, dphi
 
 
 @pytest.mark.parametrize(

@@ -6,8 +6,8 @@ m = 2303 kg/m, undamped; one sprung mass m_v = 5750 kg on k = 1595 kN/m, no damp
 mass, static load P = m_v g (g = 9.81), entering at x = 0 at t = 0 in static equilibrium and
 crossing at 100 km/h (crossing time L/v = 0.9 s); output at midspan.
 
-Reference written here, sharing no code with ``modal_tbi``
-------------------------------------------------------------
+Reference sharing no code with ``modal_tbi`` (``tests/references/fe.py``)
+------------------------------------------------------------------------
 * Beam: Hermite cubic elements, consistent mass (the exact element integrals, e.g. Przemieniecki,
   *Theory of Matrix Structural Analysis*, 1968), pinned ends (both end translations removed),
   assembled vectorised.
@@ -116,7 +116,6 @@ it is not digitised with known accuracy; the FE reference is the check. Here max
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 import pytest
@@ -124,6 +123,7 @@ from scipy import signal
 from scipy.linalg import eigh
 
 import modal_tbi as mt
+from tests.references import fe as fe_ref
 
 # --------------------------------------------------------------------------------------------
 # Benchmark data (Yang & Wu 2001, as in the domain brief section 2), SI units
@@ -152,89 +152,16 @@ F_LOWPASS = 75.0  # Hz, between modes 3 (43 Hz) and 5 (119.5 Hz); mode 4 has a n
 LOWPASS_EDGE = 0.1  # s: low-passed signals compared up to L/v - this (end effect of the filter)
 
 # --------------------------------------------------------------------------------------------
-# The finite-element reference
+# The finite-element reference (tests/references/fe.py) on the benchmark data
 # --------------------------------------------------------------------------------------------
-_KE = np.array([[12, 6, -12, 6], [6, 4, -6, 2], [-12, -6, 12, -6], [6, 2, -6, 4]], dtype=float)
-_ME = np.array(
-    [[156, 22, 54, -13], [22, 4, 13, -3], [54, 13, 156, -22], [-13, -3, -22, 4]], dtype=float
-)
-
-
-@dataclass(frozen=True)
-class Beam:
-    """Pinned-pinned FE beam; DOFs (w_i, theta_i) per node with the end translations removed."""
-
-    n_el: int
-    K: np.ndarray
-    M: np.ndarray
-    free: np.ndarray  # global DOF numbers kept
-
-    @property
-    def h(self) -> float:
-        return L / self.n_el
-
-    def dof(self, node: int, rotation: bool = False) -> int:
-        return int(np.searchsorted(self.free, 2 * node + int(rotation)))
-
-    def shapes(self, x: np.ndarray) -> np.ndarray:
-        """Hermite shape-function vectors N(x) over the free DOFs, shape (n_x, n_free)."""
-        x = np.asarray(x, dtype=float)
-        h = self.h
-        e = np.clip((x // h).astype(int), 0, self.n_el - 1)
-        s = x / h - e
-        loc = np.stack(
-            [
-                1 - 3 * s**2 + 2 * s**3,
-                h * (s - 2 * s**2 + s**3),
-                3 * s**2 - 2 * s**3,
-                h * (s**3 - s**2),
-            ],
-            axis=1,
-        )
-        full = np.zeros((x.size, 2 * (self.n_el + 1)))
-        np.add.at(full, (np.arange(x.size)[:, None], 2 * e[:, None] + np.arange(4)), loc)
-        return full[:, self.free]
+Beam = fe_ref.PinnedBeam
+FEResult = fe_ref.FEPassage
+_peak = fe_ref.sampled_peak
 
 
 def beam(n_el: int) -> Beam:
-    h = L / n_el
-    scale = np.array([1.0, h, 1.0, h])  # DOFs (w, theta): element matrices in (w, h theta)
-    Ke = EI / h**3 * _KE * np.outer(scale, scale)
-    Me = MU * h / 420.0 * _ME * np.outer(scale, scale)
-    nd = 2 * (n_el + 1)
-    dofs = 2 * np.arange(n_el)[:, None] + np.arange(4)
-    rows = np.broadcast_to(dofs[:, :, None], (n_el, 4, 4))
-    cols = np.broadcast_to(dofs[:, None, :], (n_el, 4, 4))
-    K = np.zeros((nd, nd))
-    M = np.zeros((nd, nd))
-    np.add.at(K, (rows, cols), np.broadcast_to(Ke, (n_el, 4, 4)))
-    np.add.at(M, (rows, cols), np.broadcast_to(Me, (n_el, 4, 4)))
-    free = np.setdiff1d(np.arange(nd), [0, 2 * n_el])
-    return Beam(n_el, K[np.ix_(free, free)], M[np.ix_(free, free)], free)
-
-
-@dataclass(frozen=True)
-class FEResult:
-    t: np.ndarray  # (n_t,) from 0 to L/v
-    w: np.ndarray  # midspan deflection [m]
-    a: np.ndarray  # midspan acceleration [m/s^2]
-    z: np.ndarray  # sprung-mass displacement from static equilibrium [m]
-    zdd: np.ndarray  # sprung-mass acceleration [m/s^2]
-    force: np.ndarray  # wheel-deck force [N]
-    free_w: float  # peak |w| of the free vibration after exit (20 periods of mode 1)
-    free_a: float  # peak |w''| of the free vibration after exit (truncated models only)
-
-
-def _peak(y: np.ndarray) -> float:
-    """max |y| of a sampled signal, refined by the parabola through the samples around it."""
-    ay = np.abs(y)
-    i = int(np.argmax(ay))
-    if 0 < i < ay.size - 1:
-        y0, y1, y2 = ay[i - 1], ay[i], ay[i + 1]
-        den = y0 - 2 * y1 + y2
-        if den < 0:
-            return float(y1 - 0.125 * (y0 - y2) ** 2 / den)
-    return float(ay[i])
+    """The benchmark beam as a pinned-pinned Hermite FE beam of `n_el` elements."""
+    return fe_ref.pinned_beam(L, EI, MU, n_el)
 
 
 def fe_passage(n_el: int, dt: float, n_modes: int | None = None) -> FEResult:
@@ -242,71 +169,7 @@ def fe_passage(n_el: int, dt: float, n_modes: int | None = None) -> FEResult:
 
     ``n_modes`` truncates the FE beam to its lowest FE modes (mass normalised) first.
     """
-    bm = beam(n_el)
-    n_steps = int(round(T_CROSS / dt))
-    assert abs(n_steps * dt - T_CROSS) < 1e-12, "dt must divide the crossing time"
-    t = np.arange(n_steps + 1) * dt
-    om2, Phi = eigh(bm.K, bm.M)
-    mid = np.zeros(bm.K.shape[0])
-    mid[bm.dof(bm.n_el // 2)] = 1.0
-    Nc = bm.shapes(np.minimum(V * t, L))  # contact shape functions, (n_t, n_free)
-    if n_modes is None:
-        Mb, Kb, out = bm.M, bm.K, mid
-    else:
-        Phi = Phi[:, :n_modes]
-        om2 = om2[:n_modes]
-        Mb, Kb, out, Nc = np.eye(n_modes), np.diag(om2), mid @ Phi, Nc @ Phi
-    n = Kb.shape[0]
-    g_all = np.zeros((n_steps + 1, n + 1))
-    g_all[:, :n] = Nc
-    g_all[:, n] = -1.0
-    Mf = np.zeros((n + 1, n + 1))
-    Mf[:n, :n] = Mb
-    Mf[n, n] = M_V
-    a0, a2 = 4.0 / dt**2, 4.0 / dt
-    Kx = np.pad(Kb, ((0, 1), (0, 1)))
-    B0inv = np.linalg.inv(a0 * Mf + Kx)
-    A = B0inv @ Mf
-    U = g_all @ B0inv  # B0^-1 g for every step (B0 symmetric)
-    c = K_V / (1.0 + K_V * np.einsum("ij,ij->i", U, g_all))
-    f_all = np.zeros_like(g_all)
-    f_all[:, :n] = P * g_all[:, :n]
-    Bf = f_all @ B0inv
-    X = np.zeros((n_steps + 1, n + 1))
-    Xd = np.zeros_like(X)
-    Xdd = np.zeros_like(X)  # static equilibrium at t = 0: N(0) = 0 on the free DOFs
-    for i in range(1, n_steps + 1):
-        y = Bf[i] + A @ (a0 * X[i - 1] + a2 * Xd[i - 1] + Xdd[i - 1])
-        X[i] = y - U[i] * (c[i] * (g_all[i] @ y))
-        Xdd[i] = a0 * (X[i] - X[i - 1]) - a2 * Xd[i - 1] - Xdd[i - 1]
-        Xd[i] = Xd[i - 1] + 0.5 * dt * (Xdd[i - 1] + Xdd[i])
-    # residual of the assembled equations of motion at every step, relative to the size of the
-    # inertia term a0 M X whose cancellation in the Newmark update sets the rounding level
-    gX = np.einsum("ij,ij->i", g_all, X)
-    res = Xdd @ Mf.T + X @ Kx.T + K_V * g_all * gX[:, None] - f_all
-    scale = np.abs(a0 * X @ Mf.T).max() + P
-    assert np.abs(res).max() <= RES_TOL * scale, np.abs(res).max() / scale
-    # exact free vibration of the (FE or truncated) beam after exit, 20 periods of mode 1
-    if n_modes is None:
-        eta, etad = (X[-1, :n] @ bm.M) @ Phi, (Xd[-1, :n] @ bm.M) @ Phi
-        phi_mid = mid @ Phi
-    else:
-        eta, etad, phi_mid = X[-1, :n], Xd[-1, :n], out
-    om = np.sqrt(om2)
-    tau = np.arange(0.0, 20 * 2 * np.pi / om[0], 2 * np.pi / om[min(n - 1, 9)] / 40)
-    modal = eta * np.cos(np.outer(tau, om)) + etad / om * np.sin(np.outer(tau, om))
-    free_w = float(np.abs(modal @ phi_mid).max())
-    free_a = float(np.abs(modal @ (phi_mid * om2)).max()) if n_modes is not None else math.nan
-    return FEResult(
-        t=t,
-        w=X[:, :n] @ out,
-        a=Xdd[:, :n] @ out,
-        z=X[:, n],
-        zdd=Xdd[:, n],
-        force=P + K_V * (X[:, n] - np.einsum("ij,ij->i", g_all[:, :n], X[:, :n])),
-        free_w=free_w,
-        free_a=free_a,
-    )
+    return fe_ref.sprung_mass_passage(beam(n_el), M_V, K_V, P, V, dt, n_modes, res_tol=RES_TOL)
 
 
 def lowpass(t: np.ndarray, y: np.ndarray) -> np.ndarray:

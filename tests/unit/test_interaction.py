@@ -1,0 +1,201 @@
+"""Unit tests (T1) of the coupled train-bridge layer (`solvers.interaction`): the coupled
+problem, the exact first-order-hold bridge propagation and the fixed-step integrator in the
+limit where it must reduce to the exact moving-force solution.
+
+Each test states what it guards and where its tolerance comes from.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+import modal_tbi as mt
+from modal_tbi.solvers.interaction import CoupledProblem, PeakResult, fixed_step, foh_coefficients
+from modal_tbi.solvers.load_models import build_vehicle_system
+from modal_tbi.solvers.moving_forces import solve_modal, time_history
+from modal_tbi.solvers.peaks import peaks
+
+L, EI, MU = 10.0, 3.8e9, 1.0e4
+SCALED = (
+    "car_body_mass",
+    "car_body_pitch_inertia",
+    "bogie_mass",
+    "bogie_pitch_inertia",
+    "wheelset_mass",
+    "primary_stiffness",
+    "primary_damping",
+    "secondary_stiffness",
+    "secondary_damping",
+)
+
+
+@pytest.fixture(scope="module")
+def ms():
+    return mt.SimplySupportedBeam(L, EI, MU, 0.02).modes(n_modes=3)
+
+
+def _two_cars(factor: float = 1.0) -> mt.Train:
+    """ICE 2 power car and first carriage, masses, stiffnesses and dampings x `factor` (unit
+    frequencies and damping ratios kept); axle loads unchanged."""
+    veh = []
+    for v in mt.ice2().vehicles[:2]:
+        d = dataclasses.replace(v.data, **{k: getattr(v.data, k) * factor for k in SCALED})
+        veh.append(mt.Vehicle(v.name, v.axle_positions, v.axle_loads, d))
+    return mt.Train(f"ICE2 x{factor:g}", tuple(veh))
+
+
+@pytest.mark.parametrize("model", ["MM", "SIM", "RB2"])
+def test_highest_frequency_covers_bridge_and_vehicles(model, ms):
+    """highest_frequency is the largest of the bridge frequencies and the vehicle units'
+    frequencies on rigid track (what the step rule must resolve): >= both, equal to one of
+    them (MM has no units: the bridge's). Also the modal matrices: C_b = 2 zeta w M,
+    K_b = w^2 M (exact up to rounding 1e-15)."""
+    vs = build_vehicle_system(_two_cars(), model)
+    pb = CoupledProblem(ms, vs, ms.damping_ratio)
+    f_hi = pb.highest_frequency()
+    f_veh = vs.frequencies_on_rigid_track().max() if vs.n_units else 0.0
+    assert f_hi >= ms.f.max() and f_hi >= f_veh
+    assert f_hi == max(float(ms.f.max()), float(f_veh))
+    if model == "RB2":
+        assert f_veh > ms.f.max() / 100  # the vehicle side is really looked at
+    np.testing.assert_allclose(pb.Cb, 2 * 0.02 * ms.omega * ms.modal_mass, rtol=1e-15)
+    np.testing.assert_allclose(pb.Kb, ms.omega**2 * ms.modal_mass, rtol=1e-15)
+    assert pb.L == L and pb.conv
+
+
+def _ramp_response(w, z, h, q0, v0, g0, g1):
+    """Closed-form state at t = h of q'' + 2 z w q' + w^2 q = g0 + (g1 - g0) t / h from (q0, v0):
+    particular solution q_p = (a + b t) / w^2 - 2 z b / w^3 plus the damped free vibration
+    from the remaining initial state (any ODE text, e.g. Meirovitch, Elements of Vibration
+    Analysis, ch. 3)."""
+    a, b = g0, (g1 - g0) / h
+    qp0, qp1 = a / w**2 - 2 * z * b / w**3, b / w**2
+    d0, e0 = q0 - qp0, v0 - qp1
+    sig, wd = z * w, w * math.sqrt(1 - z**2)
+    ex, c, s = math.exp(-sig * h), math.cos(wd * h), math.sin(wd * h)
+    q = ex * (d0 * c + (e0 + sig * d0) / wd * s) + qp0 + qp1 * h
+    v = ex * (e0 * c - (sig * e0 + w**2 * d0) / wd * s) + qp1
+    return np.array([q, v])
+
+
+def test_foh_coefficients_reproduce_the_exact_step():
+    """One first-order-hold step [q, q']_{k+1} = Phi [q, q']_k + (Ga - Gb) g_k + Gb g_{k+1}
+    equals the closed-form response: free damped oscillation (g = 0) and a linear ramp of the
+    forcing, undamped to strongly damped, w h from 0.05 to 3. Guards every entry of Phi, Ga
+    and Gb (a transposed or mis-signed entry breaks one case). Tolerance 1e-10 of the state's
+    scale: rounding in the cancelling Ga / h - B of Gb grows like eps / (w h)^2 = 1e-13."""
+    cases = [  # (w [rad/s], zeta, h [s]): w h from 0.05 to 3
+        (60.0, 0.0, 1e-3),
+        (60.0, 0.05, 6e-3),
+        (500.0, 0.4, 1e-4),
+        (500.0, 0.0, 6e-3),
+        (3.0, 0.02, 0.2),
+    ]
+    rng = np.random.default_rng(2)
+    for w, z, h in cases:
+        Phi, Ga, Gb = foh_coefficients(np.array([w]), np.array([z]), np.array([h]))
+        assert Phi.shape == (1, 1, 2, 2) and Ga.shape == Gb.shape == (1, 1, 2)
+        Phi, Ga, Gb = Phi[0, 0], Ga[0, 0], Gb[0, 0]
+        for g0, g1 in ((0.0, 0.0), tuple(rng.normal(size=2) * w**2)):
+            q0, v0 = rng.normal(), rng.normal() * w
+            got = Phi @ [q0, v0] + (Ga - Gb) * g0 + Gb * g1
+            ref = _ramp_response(w, z, h, q0, v0, g0, g1)
+            scale = np.array([1.0, w]) * (abs(q0) + abs(v0) / w + (abs(g0) + abs(g1)) / w**2)
+            assert np.all(np.abs(got - ref) <= 1e-10 * scale), (w, z, h, got, ref)
+
+
+def test_foh_coefficients_vectorised_over_speeds_and_modes():
+    """(n_v, n_m) batches give the same coefficients as one (speed, mode) at a time (no
+    broadcasting mix-up between the step and the mode axes). Exact."""
+    w, z, dt = np.array([3.0, 60.0, 500.0]), np.array([0.0, 0.05, 0.4]), np.array([1e-3, 4e-3])
+    batch = foh_coefficients(w, z, dt)
+    assert batch[0].shape == (2, 3, 2, 2)
+    for iv in range(dt.size):
+        for m in range(w.size):
+            one = foh_coefficients(w[m : m + 1], z[m : m + 1], dt[iv : iv + 1])
+            for a, b in zip(batch, one, strict=True):
+                np.testing.assert_array_equal(a[iv, m], b[0, 0])
+
+
+@pytest.mark.parametrize("model", ["MM", "QC", "RB2"])
+def test_vanishing_vehicle_masses_give_the_exact_mf_history(model, ms):
+    """All vehicle masses, stiffnesses and dampings x 1e-9 (frequencies kept): the fixed-step
+    history of the total modal response q, q'' equals the exact MF closed form at the same
+    times, and the contact forces equal the static loads.
+
+    Why tight: the fixed-step path carries the MF part exactly (closed form at the step times)
+    and steps only the interaction part, which is proportional to the vehicle masses (1e-9 x
+    ICE 2 masses, of the order of the bridge's modal mass): measured 1e-10 of max |q| and
+    4e-10 of max |q''|; tolerance 1e-8 (25 x). A mis-aligned MF state (one step off) would
+    be ~w dt ~ 0.1 off. Contact ratio |F/P - 1| < 1e-8 likewise."""
+    vs = build_vehicle_system(_two_cars(1e-9), model)
+    pb = CoupledProblem(ms, vs, ms.damping_ratio)
+    v = np.array([50.0, 83.0])
+    phi_obs = ms.phi([0.5 * L, 0.25 * L]).T
+    r = fixed_step(pb, v, phi_obs, record=True)
+    h = r.history
+    assert h["q"].shape == h["qdd"].shape == (ms.n_modes, r.n_steps)
+    assert h["contact"].shape == (vs.P.size, r.n_steps)
+    np.testing.assert_allclose(h["t"], np.arange(1, r.n_steps + 1) * r.dt[0], rtol=1e-12)
+    sol = solve_modal(ms, vs.axle_positions, vs.P, v, pb.zeta)
+    q, qdd = time_history(sol, 0, h["t"], (0, 2))
+    assert np.abs(h["q"] - q).max() < 1e-8 * np.abs(q).max()
+    assert np.abs(h["qdd"] - qdd).max() < 1e-8 * np.abs(qdd).max()
+    assert np.all(np.abs(r.min_contact_ratio - 1) < 1e-8)
+    np.testing.assert_allclose(
+        h["contact"], np.broadcast_to(vs.P[:, None], h["contact"].shape), rtol=1e-8
+    )
+
+
+def test_vanishing_vehicle_masses_give_mf_peaks(ms):
+    """Peaks of the fixed-step path (QC, masses x 1e-9) vs the exact MF peak search: what
+    differs is the fixed-step's sampled-peak search (maximum over the steps refined by a
+    parabola), not the physics. Measured 4.4e-7 on displacement (mode 1, ~100 steps per
+    period) and 1.4e-4 on acceleration (mode 3 shares it at 10 steps per period); tolerances
+    1e-5 and 1e-3. Guards the peak tracking of the step loop (neighbours, refinement, free
+    vibration after exit)."""
+    vs = build_vehicle_system(_two_cars(1e-9), "QC")
+    pb = CoupledProblem(ms, vs, ms.damping_ratio)
+    v = np.array([50.0, 83.0])
+    phi_obs = ms.phi([0.5 * L, 0.25 * L]).T
+    r = fixed_step(pb, v, phi_obs)
+    exact = PeakResult.from_search(
+        peaks(solve_modal(ms, vs.axle_positions, vs.P, v, pb.zeta), phi_obs)
+    )
+    np.testing.assert_allclose(r.displacement, exact.displacement, rtol=1e-5)
+    np.testing.assert_allclose(r.acceleration, exact.acceleration, rtol=1e-3)
+
+
+@pytest.mark.parametrize("model", ["SIM", "RB2"])
+def test_peak_result_fields(model, ms):
+    """PeakResult of the fixed-step path, 2 speeds x 2 points: peaks and times (n_v, n_obs),
+    contact outputs (n_v,), car-body acceleration (n_v,) only for models reporting it (None
+    for SIM), n_steps > 0, dt (n_v,) with uniform steps in train position (v dt equal,
+    rtol 1e-14) and within the step rule (<= 1 / (10 f_hi) and <= 1 / (40 f1) at the lowest
+    speed), no history unless recorded. The exact MF result has no interaction outputs."""
+    vs = build_vehicle_system(_two_cars(), model)
+    pb = CoupledProblem(ms, vs, ms.damping_ratio)
+    v = np.array([40.0, 70.0])
+    r = fixed_step(pb, v, ms.phi([0.5 * L, 0.25 * L]).T)
+    for name in ("acceleration", "displacement", "acceleration_time", "displacement_time"):
+        assert getattr(r, name).shape == (2, 2)
+    assert np.all(r.displacement > 0) and np.all(r.acceleration > 0)
+    assert r.min_contact_ratio.shape == r.min_contact_axle.shape == r.min_contact_x.shape == (2,)
+    assert np.issubdtype(r.min_contact_axle.dtype, np.integer)
+    assert np.all((r.min_contact_x >= 0) & (r.min_contact_x <= L))
+    assert (r.max_body_acc is None) == (model == "SIM")
+    if r.max_body_acc is not None:
+        assert r.max_body_acc.shape == (2,)
+    assert r.n_steps > 0 and r.history is None
+    assert r.dt.shape == (2,)
+    np.testing.assert_allclose(v * r.dt, v[0] * r.dt[0], rtol=1e-14)
+    assert r.dt[0] <= 1 / (10 * pb.highest_frequency()) and r.dt[0] <= 1 / (40 * ms.f[0])
+    mf = PeakResult.from_search(
+        peaks(solve_modal(ms, vs.axle_positions, vs.P, v, pb.zeta), ms.phi([5.0]).T)
+    )
+    assert mf.min_contact_ratio is None and mf.max_body_acc is None and mf.dt is None
+    assert mf.n_steps == 0 and mf.acceleration.shape == (2, 1)
