@@ -384,12 +384,17 @@ class ModeSet:
     def span(self) -> float:
         return float(self.nodes[-1])
 
-    def _eval(self, x: ArrayLike, order: int) -> FloatArray:
+    def _positions(self, x: ArrayLike) -> FloatArray:
+        """`x` as a 1-D array of points on the deck (NaN and points off the deck raise)."""
         x = np.atleast_1d(np.asarray(x, dtype=float))
-        if np.any(x < -1e-9 * self.span) or np.any(x > self.span * (1 + 1e-9)):
+        if not np.all((x >= -1e-9 * self.span) & (x <= self.span * (1 + 1e-9))):
             raise InvalidModelError(
                 f"x={x.min():g}..{x.max():g} m is outside the deck: give points in [0, {self.span:g}] m"
             )
+        return x
+
+    def _eval(self, x: ArrayLike, order: int) -> FloatArray:
+        x = self._positions(x)
         seg = np.clip(np.searchsorted(self.nodes, x, side="right") - 1, 0, len(self.nodes) - 2)
         xi = x - self.nodes[seg]
         ell = np.diff(self.nodes)[seg]
@@ -419,7 +424,7 @@ class ModeSet:
             raise InvalidModelError(
                 f"modes {self.label!r}: no bending stiffness is stored: build them from a bridge"
             )
-        x = np.atleast_1d(np.asarray(x, dtype=float))
+        x = self._positions(x)
         seg = np.clip(np.searchsorted(self.nodes, x, side="right") - 1, 0, len(self.nodes) - 2)
         return np.asarray(self.bending_stiffness, dtype=float)[seg]
 
@@ -476,8 +481,14 @@ class ModeSet:
         )
 
     def with_damping(self, damping_ratio: ArrayLike) -> ModeSet:
-        """A copy with other modal damping ratios [-]."""
-        z = np.broadcast_to(np.asarray(damping_ratio, dtype=float), self.omega.shape).copy()
+        """A copy with other modal damping ratios [-]: one value, or one per mode."""
+        try:
+            z = np.broadcast_to(np.asarray(damping_ratio, dtype=float), self.omega.shape).copy()
+        except ValueError:
+            raise InvalidModelError(
+                f"damping_ratio has shape {np.shape(damping_ratio)}: give one value or one per "
+                f"mode ({self.n_modes})"
+            ) from None
         return replace(self, damping_ratio=z)
 
 

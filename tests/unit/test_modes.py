@@ -304,3 +304,18 @@ def test_krylov_functions_closed_form():
     for zz in (0.3, 1.7, 3.2):
         fd = (krylov(zz + h) - krylov(zz - h)) / (2 * h)
         np.testing.assert_allclose(krylov_end_matrix(zz)[1], fd, rtol=0, atol=1e-9 * fd.max())
+
+
+def test_positions_off_the_deck_or_nan_raise_everywhere():
+    """phi, its derivatives and EI reject NaN and points off the deck with a one-line
+    InvalidModelError naming x (EI used to clip silently, NaN used to pass)."""
+    import modal_tbi as mt
+    from modal_tbi.errors import InvalidModelError
+
+    ms = mt.load_bridge("orrvik").modes(n_modes=2)
+    for f in (ms.phi, ms.dphi, ms.d2phi, ms.EI):
+        for bad in ([np.nan], [-1.0], [ms.span + 1.0]):
+            with pytest.raises(InvalidModelError, match="outside the deck"):
+                f(bad)
+    with pytest.raises(InvalidModelError, match="one per mode"):
+        ms.with_damping([0.01, 0.02, 0.03])
