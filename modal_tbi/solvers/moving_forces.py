@@ -145,6 +145,124 @@ def _homogeneous(s: ComplexArray, d0: FloatArray, v0: FloatArray) -> ComplexArra
     return d0 + 1j * (s.real * d0 - v0) / s.imag
 
 
+@dataclass(frozen=True, eq=False)
+class _Terms:
+    """The exponential terms of the mode shapes that are non-zero for some mode.
+
+    Term k lives on segment ``seg[k]`` with exponent ``lam[:, k]``, coefficient ``C[:, k]``
+    and reference point ``ref[k]`` (absolute: segment start, or segment end for growing terms,
+    so that ``|exp(lam (x - r))| <= 1`` on the segment).
+    """
+
+    seg: NDArray[np.int_]  # (n_k,)
+    lam: ComplexArray  # (n_m, n_k)
+    C: ComplexArray  # (n_m, n_k)
+    z_in: ComplexArray  # (n_m, n_k) exp(lam (x_s - r)): the term where an axle enters
+    z_out: ComplexArray  # (n_m, n_k) exp(lam (x_{s+1} - r)): where it leaves
+    ref: FloatArray  # (n_k,) [m]
+    of_seg: list[NDArray[np.int_]]  # terms of each segment
+
+
+def _active_terms(modes: ModeShapes) -> _Terms:
+    """Terms of `ModeSet.exp_terms`, without those that vanish for every mode (e.g. the
+    exponential terms of sine modes)."""
+    lam3, C3, at_end = modes.exp_terms()  # (n_m, n_seg, 3)
+    n_seg = lam3.shape[1]
+    lengths = np.diff(modes.nodes)
+    active = np.any(C3 != 0, axis=0)  # (n_seg, 3)
+    seg_of, k_of = np.nonzero(active)
+    lam = lam3[:, seg_of, k_of]  # (n_m, n_k)
+    ell_k = lengths[seg_of]
+    off_in = np.where(at_end[k_of], -ell_k, 0.0)  # x_s - r_k
+    off_out = np.where(at_end[k_of], 0.0, ell_k)  # x_{s+1} - r_k
+    return _Terms(
+        seg=seg_of,
+        lam=lam,
+        C=C3[:, seg_of, k_of],
+        z_in=np.exp(lam * off_in),  # bounded by 1
+        z_out=np.exp(lam * off_out),
+        ref=modes.nodes[seg_of] + np.where(at_end[k_of], lengths[seg_of], 0.0),
+        of_seg=[np.nonzero(seg_of == s)[0] for s in range(n_seg)],
+    )
+
+
+def _state_jump(
+    s: ComplexArray, CH: ComplexArray, mu: ComplexArray, z: ComplexArray, idx: NDArray[np.int_]
+) -> ComplexArray:
+    """Homogeneous amplitude matching the particular state of terms `idx` with values z."""
+    chz = CH[:, :, idx] * z[None]
+    d0 = chz.real.sum(-1)
+    v0 = (chz * mu[:, :, idx]).real.sum(-1)
+    return _homogeneous(s, d0, v0)
+
+
+def _particular_amplitudes(
+    terms: _Terms, on_seg: list[set[int]], x_front: float, a: FloatArray, P: FloatArray
+) -> ComplexArray:
+    """Y_k = sum_{j on segment} P_j exp(lam_k (x_j - r_k)), x_j = x_front - a_j: (n_m, n_k).
+
+    Straight from the axle positions (speed-independent) and afresh at every event (no
+    recursion), so no rounding residue can grow with the exp(+beta x) terms while a long span
+    is never empty.
+    """
+    lam = terms.lam
+    Y = np.zeros(lam.shape, dtype=complex)
+    for sg, on in enumerate(on_seg):
+        if on:
+            idx = terms.of_seg[sg]
+            js = np.fromiter(on, dtype=int)
+            xj = x_front - a[js]  # (n_on,)
+            Y[:, idx] = np.einsum(
+                "j,mkj->mk",
+                P[js],
+                np.exp(lam[:, idx, None] * (xj[None, None, :] - terms.ref[idx][None, :, None])),
+            )
+    return Y
+
+
+def _event_amplitudes(
+    ev: Events,
+    terms: _Terms,
+    a: FloatArray,
+    P: FloatArray,
+    v: FloatArray,
+    s: ComplexArray,
+    mu: ComplexArray,
+    CH: ComplexArray,
+) -> tuple[ComplexArray, ComplexArray]:
+    """One pass over the events: amplitudes A (n_ev, n_v, n_m) and B (n_ev, n_v, n_m, n_k).
+
+    The homogeneous amplitude X is carried from event to event (phase and decay); when axle j
+    enters (leaves) a segment it absorbs minus (plus) the particular state of its terms there.
+    """
+    n_ev = ev.pos.size
+    n_m, n_k = terms.lam.shape
+    A = np.empty((n_ev, v.size, n_m), dtype=complex)
+    X = np.zeros((v.size, n_m), dtype=complex)
+    Bs = np.empty((n_ev, v.size, n_m, n_k), dtype=complex)
+    on_seg: list[set[int]] = [set() for _ in terms.of_seg]
+    prev = ev.pos[0]
+    for e in range(n_ev):
+        dpos = ev.pos[e] - prev
+        if dpos > 0:
+            X *= np.exp(s * (dpos / v)[:, None])
+        prev = ev.pos[e]
+        j = ev.axle[e]
+        Pj = P[j]
+        so, si = ev.seg_out[e], ev.seg_in[e]
+        if so >= 0:
+            idx = terms.of_seg[so]
+            X += _state_jump(s, CH, mu, Pj * terms.z_out[:, idx], idx)
+            on_seg[so].discard(int(j))
+        if si >= 0:
+            idx = terms.of_seg[si]
+            X -= _state_jump(s, CH, mu, Pj * terms.z_in[:, idx], idx)
+            on_seg[si].add(int(j))
+        A[e] = X
+        Bs[e] = CH * _particular_amplitudes(terms, on_seg, ev.pos[e], a, P)[None]
+    return A, Bs
+
+
 def solve_modal(
     modes: ModeShapes,
     axle_positions: FloatArray,
@@ -173,81 +291,17 @@ def solve_modal(
     if np.any(zeta >= 1):
         raise InvalidModelError(f"damping_ratio={zeta.max():g} is invalid: give a fraction < 1")
     omega = modes.omega
-    lam3, C3, at_end = modes.exp_terms()  # (n_m, n_seg, 3)
-    n_m, n_seg, _ = lam3.shape
-    lengths = np.diff(modes.nodes)
-    # active terms (drop terms that vanish for every mode, e.g. exp terms of sine modes)
-    active = np.any(C3 != 0, axis=0)  # (n_seg, 3)
-    seg_of, k_of = np.nonzero(active)
-    lam = lam3[:, seg_of, k_of]  # (n_m, n_k)
-    C = C3[:, seg_of, k_of]
-    ell_k = lengths[seg_of]
-    off_in = np.where(at_end[k_of], -ell_k, 0.0)  # x_s - r_k
-    off_out = np.where(at_end[k_of], 0.0, ell_k)  # x_{s+1} - r_k
-    z_in = np.exp(lam * off_in)  # (n_m, n_k), bounded by 1
-    z_out = np.exp(lam * off_out)
-    terms_of_seg = [np.nonzero(seg_of == s)[0] for s in range(n_seg)]
-
+    terms = _active_terms(modes)
+    n_m = terms.lam.shape[0]
     wd = omega * np.sqrt(1.0 - zeta**2)
     s = np.broadcast_to(-zeta * omega + 1j * wd, (v.size, n_m)).copy()
-    mu = lam[None, :, :] * v[:, None, None]  # (n_v, n_m, n_k)
+    mu = terms.lam[None, :, :] * v[:, None, None]  # (n_v, n_m, n_k)
     H = 1.0 / (mu**2 + (2 * zeta * omega)[None, :, None] * mu + (omega**2)[None, :, None])
-    CH = C[None] * H / modes.modal_mass[None, :, None]  # (n_v, n_m, n_k)
-
+    CH = terms.C[None] * H / modes.modal_mass[None, :, None]  # (n_v, n_m, n_k)
     ev = build_events(axle_positions, modes.nodes)
-    n_ev = ev.pos.size
-    n_k = lam.shape[1]
-    A = np.empty((n_ev, v.size, n_m), dtype=complex)
-    X = np.zeros((v.size, n_m), dtype=complex)
-    Bs = np.empty((n_ev, v.size, n_m, n_k), dtype=complex)
     a = np.asarray(axle_positions, dtype=float)
-    nodes = modes.nodes
-    # absolute reference point of every term: segment start, or segment end (growing terms)
-    ref_abs = nodes[seg_of] + np.where(at_end[k_of], lengths[seg_of], 0.0)
-    on_seg: list[set[int]] = [set() for _ in range(n_seg)]
-    prev = ev.pos[0]
-    for e in range(n_ev):
-        dpos = ev.pos[e] - prev
-        if dpos > 0:
-            X *= np.exp(s * (dpos / v)[:, None])
-        prev = ev.pos[e]
-        j = ev.axle[e]
-        Pj = P[j]
-        so, si = ev.seg_out[e], ev.seg_in[e]
-        if so >= 0:
-            idx = terms_of_seg[so]
-            z = Pj * z_out[:, idx]  # (n_m, k)
-            chz = CH[:, :, idx] * z[None]
-            d0 = chz.real.sum(-1)
-            v0 = (chz * mu[:, :, idx]).real.sum(-1)
-            X += _homogeneous(s, d0, v0)
-            on_seg[so].discard(int(j))
-        if si >= 0:
-            idx = terms_of_seg[si]
-            z = Pj * z_in[:, idx]
-            chz = CH[:, :, idx] * z[None]
-            d0 = chz.real.sum(-1)
-            v0 = (chz * mu[:, :, idx]).real.sum(-1)
-            X -= _homogeneous(s, d0, v0)
-            on_seg[si].add(int(j))
-        A[e] = X
-        # particular amplitudes straight from the axle positions (speed-independent):
-        # Y_k = sum_{j on segment} P_j exp(lam_k (x_j - r_k)), x_j = pos_e - a_j.  Evaluated
-        # afresh at every event (no recursion), so no rounding residue can grow with the
-        # exp(+beta x) terms while a long span is never empty.
-        Y = np.zeros((n_m, n_k), dtype=complex)
-        for sg in range(n_seg):
-            if on_seg[sg]:
-                idx = terms_of_seg[sg]
-                js = np.fromiter(on_seg[sg], dtype=int)
-                xj = ev.pos[e] - a[js]  # (n_on,)
-                Y[:, idx] = np.einsum(
-                    "j,mkj->mk",
-                    P[js],
-                    np.exp(lam[:, idx, None] * (xj[None, None, :] - ref_abs[idx][None, :, None])),
-                )
-        Bs[e] = CH * Y[None]
-    return ModalSolution(speeds=v, events=ev, s=s, mu=mu, A=A, B=Bs, term_seg=seg_of)
+    A, Bs = _event_amplitudes(ev, terms, a, P, v, s, mu, CH)
+    return ModalSolution(speeds=v, events=ev, s=s, mu=mu, A=A, B=Bs, term_seg=terms.seg)
 
 
 def _chunks(total: int, n_m: int, budget: int = 50000):

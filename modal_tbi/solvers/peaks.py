@@ -110,6 +110,290 @@ def _abs_response(
     return {p: (np.concatenate(v, axis=0) if v else np.zeros((0, n_obs))) for p, v in out.items()}
 
 
+@dataclass(frozen=True, eq=False)
+class _Samples:
+    """A flat list of samples (speed iv, interval ie, local time tau) and |y^(p)| at them.
+
+    ``block`` numbers the sampled intervals: consecutive samples of one block are neighbours
+    in time (local maxima are searched within a block only).
+    """
+
+    iv: NDArray[np.int_]
+    ie: NDArray[np.int_]
+    tau: FloatArray
+    block: NDArray[np.int_]
+    ay: dict[int, FloatArray]  # p -> (N, n_obs); empty for a merged index set
+
+
+@dataclass(frozen=True, eq=False)
+class _Grid:
+    """Time scales of a search: event times, interval durations and the sample spacing."""
+
+    t_ev: FloatArray  # (n_v, n_ev) event times [s]
+    dur: FloatArray  # (n_v, n_ev) interval durations [s]; the last (free vibration) is set later
+    sig_min: float  # slowest modal decay rate [1/s]
+    h: float  # sample spacing [s]
+    T1: float  # period of the first mode [s]
+
+
+def _contributing(sol: ModalSolution, phi_obs: FloatArray) -> tuple[ModalSolution, FloatArray]:
+    """Drop the modes that vanish at every output point (e.g. antisymmetric ones at midspan)."""
+    contributing = np.any(np.abs(phi_obs) > 1e-12 * np.abs(phi_obs).max(), axis=0)
+    if not np.all(contributing):
+        sol = sol.select_modes(contributing)
+        phi_obs = phi_obs[:, contributing]
+    return sol, phi_obs
+
+
+def _grid(sol: ModalSolution, samples_per_period: float) -> _Grid:
+    """Event times, durations (free vibration 0 for now) and the spacing of dense samples."""
+    t_ev = sol.event_times()  # (n_v, n_ev)
+    dur = np.zeros_like(t_ev)
+    dur[:, :-1] = np.diff(t_ev, axis=1)
+    sigma = -sol.s.real[0]
+    omega_n = np.abs(sol.s[0])
+    w1 = omega_n.min()
+    sig_min = sigma.min()
+    w_hi = max(omega_n.max(), np.abs(sol.mu.imag).max())  # fastest component [rad/s]
+    h = 2 * np.pi / w_hi / samples_per_period  # sample spacing [s]
+    T1 = 2 * np.pi / w1
+    return _Grid(t_ev=t_ev, dur=dur, sig_min=sig_min, h=h, T1=T1)
+
+
+def _coarse_lower_bound(
+    sol: ModalSolution, phi_obs: FloatArray, orders: tuple[int, ...], grid: _Grid
+) -> tuple[dict[int, FloatArray], FloatArray]:
+    """Step 1a: one exact evaluation per interval (its midpoint) and a probe of the free vibration.
+
+    Returns the lower bound ``low`` of max |y^(p)| (p -> (n_v, n_obs)) and a score of every
+    forced interval (n_v, n_ev - 1): its midpoint value relative to ``low``, over the orders
+    and output points.
+    """
+    n_v = sol.s.shape[0]
+    n_ev = sol.events.pos.size
+    n_obs = phi_obs.shape[0]
+    iv_m, ie_m = np.meshgrid(np.arange(n_v), np.arange(n_ev - 1), indexing="ij")
+    iv_m, ie_m = iv_m.ravel(), ie_m.ravel()
+    tau_m = 0.5 * grid.dur[iv_m, ie_m]
+    probe = np.linspace(0.0, grid.T1, 9)
+    iv0 = np.concatenate([iv_m, np.repeat(np.arange(n_v), probe.size)])
+    ie0 = np.concatenate([ie_m, np.full(n_v * probe.size, n_ev - 1)])
+    tau0 = np.concatenate([tau_m, np.tile(probe, n_v)])
+    y0 = _abs_response(sol, phi_obs, iv0, ie0, tau0, orders)
+    lower = {}
+    score = np.zeros((n_v, n_ev - 1))
+    for p in orders:
+        lower[p] = np.zeros((n_v, n_obs))
+        np.maximum.at(lower[p], iv0, y0[p])
+        mid = y0[p][: iv_m.size].reshape(n_v, n_ev - 1, n_obs)
+        score = np.maximum(score, (mid / np.maximum(lower[p][:, None, :], 1e-300)).max(-1))
+    return lower, score
+
+
+def _promising_intervals(
+    score: FloatArray,
+    bounds: dict[int, FloatArray],
+    lower: dict[int, FloatArray],
+    orders: tuple[int, ...],
+) -> NDArray[np.bool_]:
+    """Step 1b: per speed, the intervals with the best midpoints and with the largest bounds.
+
+    Sampling these first raises ``low`` close to the maximum, so that few other intervals
+    remain whose bound reaches it.  Returns a mask (n_v, n_ev).
+    """
+    n_v, n_forced = score.shape
+    k_top = min(2, n_forced)
+    picks = [np.argsort(-score, axis=1)[:, :k_top]]
+    for p in orders:
+        rel = (bounds[p][:, :-1, :] / np.maximum(lower[p][:, None, :], 1e-300)).max(-1)
+        picks.append(np.argsort(-rel, axis=1)[:, :k_top])
+    done = np.zeros((n_v, n_forced + 1), dtype=bool)
+    for pk in picks:
+        done[np.arange(n_v)[:, None], pk] = True
+    return done
+
+
+def _sample(
+    sol: ModalSolution,
+    phi_obs: FloatArray,
+    orders: tuple[int, ...],
+    grid: _Grid,
+    iv_s: NDArray[np.int_],
+    ie_s: NDArray[np.int_],
+) -> _Samples:
+    """Dense samples of the intervals (iv_s, ie_s) and |y^(p)| at them."""
+    iv_f, ie_f, tau_f, blk = _dense_samples(iv_s, ie_s, grid.dur, grid.h)
+    ay = _abs_response(sol, phi_obs, iv_f, ie_f, tau_f, orders)
+    return _Samples(iv=iv_f, ie=ie_f, tau=tau_f, block=blk, ay=ay)
+
+
+def _tail_length(
+    bounds: dict[int, FloatArray],
+    lower: dict[int, FloatArray],
+    orders: tuple[int, ...],
+    grid: _Grid,
+    tail_periods: float,
+) -> FloatArray:
+    """Step 2a: length of the free vibration to search, per speed (n_v,).
+
+    Its bound decays as ``exp(-sig_min tau)``: past ``log(bound / low) / sig_min`` it cannot
+    reach ``low`` (capped at max(tail_periods, 200) periods of f1).  Undamped: `tail_periods`.
+    """
+    n_v = grid.t_ev.shape[0]
+    tail_len = np.zeros(n_v)
+    for p in orders:
+        b0 = bounds[p][:, -1, :]
+        ratio = b0 / np.maximum(lower[p], 1e-300)
+        if grid.sig_min > 0:
+            need = (np.log(np.maximum(ratio, 1.0)) / grid.sig_min).max(axis=1)
+            need = np.minimum(need, grid.T1 * max(tail_periods, 200.0))
+        else:
+            need = np.full(n_v, grid.T1 * tail_periods)
+        tail_len = np.maximum(tail_len, need)
+    return tail_len
+
+
+def _intervals_reaching(
+    bounds: dict[int, FloatArray],
+    lower: dict[int, FloatArray],
+    orders: tuple[int, ...],
+    shape: tuple[int, int],
+) -> NDArray[np.bool_]:
+    """Step 2b: every interval whose rigorous bound reaches ``low`` (the others cannot hold the
+    maximum), plus the free vibration (at least its first instant) for every speed."""
+    select = np.zeros(shape, dtype=bool)
+    for p in orders:
+        select |= np.any(bounds[p] >= lower[p][:, None, :] * (1 - 1e-12), axis=2)
+    select[:, -1] = True
+    return select
+
+
+def _merge(first: _Samples, second: _Samples) -> _Samples:
+    """The index set of both sample stages, blocks renumbered (values stay per stage)."""
+    blk = np.concatenate(
+        [first.block, second.block + (first.block.max() + 1 if first.block.size else 0)]
+    )
+    return _Samples(
+        iv=np.concatenate([first.iv, second.iv]),
+        ie=np.concatenate([first.ie, second.ie]),
+        tau=np.concatenate([first.tau, second.tau]),
+        block=blk,
+        ay={},
+    )
+
+
+def _best_samples(
+    smp: _Samples, ay: FloatArray, n_v: int, t_ev: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Step 3a: the largest sample per speed and point, and the time of its first occurrence."""
+    n_obs = ay.shape[1]
+    total = smp.iv.size
+    value = np.full((n_v, n_obs), -1.0)
+    obs_idx = np.broadcast_to(np.arange(n_obs), ay.shape)
+    rows = np.broadcast_to(smp.iv[:, None], ay.shape)
+    np.maximum.at(value, (rows, obs_idx), ay)
+    first = np.full((n_v, n_obs), total)
+    hit = ay == value[smp.iv]
+    np.minimum.at(
+        first, (rows[hit], obs_idx[hit]), np.broadcast_to(np.arange(total)[:, None], ay.shape)[hit]
+    )
+    time = t_ev[smp.iv[first], smp.ie[first]] + smp.tau[first]
+    return value, time
+
+
+def _newton_candidates(
+    smp: _Samples, ay: FloatArray, value: FloatArray, samples_per_period: float
+) -> tuple[NDArray[np.int_], NDArray[np.int_]]:
+    """Step 3b: local maxima (within one block) within ``1.5 (1 - cos(pi / samples_per_period))``
+    of the best sample: (sample index, output point) of every Newton start."""
+    blk = smp.block
+    same = np.zeros(smp.iv.size, dtype=bool)
+    same[1:] = blk[1:] == blk[:-1]
+    loc = np.ones_like(ay, dtype=bool)
+    loc[1:] &= ~same[1:, None] | (ay[1:] >= ay[:-1])
+    loc[:-1] &= ~same[1:, None] | (ay[:-1] >= ay[1:])
+    delta = 1.0 - np.cos(np.pi / samples_per_period)
+    loc &= ay >= (1.0 - 1.5 * delta) * value[smp.iv]
+    return np.nonzero(loc)
+
+
+def _locate(pos: FloatArray, t: FloatArray, v: FloatArray) -> tuple[NDArray[np.int_], FloatArray]:
+    """Interval and local time of absolute times `t` at speeds `v`."""
+    ie = np.clip(np.searchsorted(pos, t * v, side="right") - 1, 0, pos.size - 1)
+    return ie, t - pos[ie] / v
+
+
+def _newton_polish(
+    sol: ModalSolution,
+    phi_c: FloatArray,
+    p: int,
+    civ: NDArray[np.int_],
+    cie: NDArray[np.int_],
+    tau: FloatArray,
+    t_c: FloatArray,
+    h: float,
+    newton_steps: int,
+) -> tuple[FloatArray, FloatArray]:
+    """Step 3c: Newton's method on the exact derivative from each candidate (speed civ,
+    interval cie, local time tau = absolute time t_c; shapes phi_c (Nc, n_m)).
+
+    Returns the best |y^(p)| met on the way and its time, per candidate.  Newton runs in
+    absolute time; the interval is looked up again at every iterate so that a maximum just
+    across an event is reached from either side.  Steps are limited to one sample spacing h.
+    """
+    pos = sol.events.pos
+    vc = sol.speeds[civ]
+    y_start = np.einsum("nm,nm->n", sol.evaluate(civ, cie, tau, (p,))[0], phi_c)
+    sgn = np.sign(y_start)
+    bestv = np.abs(y_start)
+    bestt = t_c.copy()
+    for _ in range(newton_steps):
+        ie_c, tau_c = _locate(pos, t_c, vc)
+        d1, d2 = sol.evaluate(civ, ie_c, tau_c, (p + 1, p + 2))
+        g1 = np.einsum("nm,nm->n", d1, phi_c) * sgn
+        g2 = np.einsum("nm,nm->n", d2, phi_c) * sgn
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = np.where(g2 < 0, -g1 / g2, np.sign(g1) * 0.25 * h)
+        step = np.clip(np.nan_to_num(step), -h, h)
+        t_c = np.maximum(t_c + step, 0.0)
+        ie_c, tau_c = _locate(pos, t_c, vc)
+        yv = np.abs(np.einsum("nm,nm->n", sol.evaluate(civ, ie_c, tau_c, (p,))[0], phi_c))
+        better = yv > bestv
+        bestv = np.where(better, yv, bestv)
+        bestt = np.where(better, t_c, bestt)
+    return bestv, bestt
+
+
+def _order_peaks(
+    sol: ModalSolution,
+    phi_obs: FloatArray,
+    p: int,
+    smp: _Samples,
+    ay: FloatArray,
+    grid: _Grid,
+    samples_per_period: float,
+    newton_steps: int,
+) -> PeakSearch:
+    """Step 3: maxima of |y^(p)| from the samples, polished by Newton where it finds more."""
+    n_v = sol.s.shape[0]
+    value, time = _best_samples(smp, ay, n_v, grid.t_ev)
+    gidx, gobs = _newton_candidates(smp, ay, value, samples_per_period)
+    if gidx.size:
+        civ, cie = smp.iv[gidx], smp.ie[gidx]
+        t_c = grid.t_ev[civ, cie] + smp.tau[gidx]
+        bestv, bestt = _newton_polish(
+            sol, phi_obs[gobs], p, civ, cie, smp.tau[gidx], t_c, grid.h, newton_steps
+        )
+        cur = np.full(value.shape, -1.0)
+        np.maximum.at(cur, (civ, gobs), bestv)
+        upd = cur > value
+        if np.any(upd):
+            win = np.nonzero(upd[civ, gobs] & (bestv == cur[civ, gobs]))[0]
+            time[civ[win], gobs[win]] = bestt[win]
+            value = np.where(upd, cur, value)
+    return PeakSearch(value=value, time=time)
+
+
 def peaks(
     sol: ModalSolution,
     phi_obs: FloatArray,
@@ -144,148 +428,25 @@ def peaks(
     3. Local maxima within ``1 - cos(pi / samples_per_period)`` of the best sample are polished
        by Newton's method on the exact derivative.
     """
-    # modes that vanish at every output point (e.g. antisymmetric modes at midspan) are dropped
-    contributing = np.any(np.abs(phi_obs) > 1e-12 * np.abs(phi_obs).max(), axis=0)
-    if not np.all(contributing):
-        sol = sol.select_modes(contributing)
-        phi_obs = phi_obs[:, contributing]
-    n_v, n_m = sol.s.shape
-    n_ev = sol.events.pos.size
-    n_obs = phi_obs.shape[0]
-    t_ev = sol.event_times()  # (n_v, n_ev)
-    dur = np.zeros_like(t_ev)
-    dur[:, :-1] = np.diff(t_ev, axis=1)
-    sigma = -sol.s.real[0]
-    omega_n = np.abs(sol.s[0])
-    w1 = omega_n.min()
-    sig_min = sigma.min()
-    w_hi = max(omega_n.max(), np.abs(sol.mu.imag).max())  # fastest component [rad/s]
-    h = 2 * np.pi / w_hi / samples_per_period  # sample spacing [s]
-    T1 = 2 * np.pi / w1
-
-    bounds = _interval_bounds(sol, phi_obs, orders, dur)  # p -> (n_v, n_ev, n_obs)
-
-    # --- 1a. one exact evaluation per interval (midpoint) and a probe of the free vibration
-    iv_m, ie_m = np.meshgrid(np.arange(n_v), np.arange(n_ev - 1), indexing="ij")
-    iv_m, ie_m = iv_m.ravel(), ie_m.ravel()
-    tau_m = 0.5 * dur[iv_m, ie_m]
-    probe = np.linspace(0.0, T1, 9)
-    iv0 = np.concatenate([iv_m, np.repeat(np.arange(n_v), probe.size)])
-    ie0 = np.concatenate([ie_m, np.full(n_v * probe.size, n_ev - 1)])
-    tau0 = np.concatenate([tau_m, np.tile(probe, n_v)])
-    y0 = _abs_response(sol, phi_obs, iv0, ie0, tau0, orders)
-    lower = {}
-    score = np.zeros((n_v, n_ev - 1))
+    sol, phi_obs = _contributing(sol, phi_obs)
+    grid = _grid(sol, samples_per_period)
+    bounds = _interval_bounds(sol, phi_obs, orders, grid.dur)  # p -> (n_v, n_ev, n_obs)
+    # 1. lower bound: midpoints and free-vibration probe, then the most promising intervals
+    lower, score = _coarse_lower_bound(sol, phi_obs, orders, grid)
+    done = _promising_intervals(score, bounds, lower, orders)
+    first = _sample(sol, phi_obs, orders, grid, *np.nonzero(done))
     for p in orders:
-        lower[p] = np.zeros((n_v, n_obs))
-        np.maximum.at(lower[p], iv0, y0[p])
-        mid = y0[p][: iv_m.size].reshape(n_v, n_ev - 1, n_obs)
-        score = np.maximum(score, (mid / np.maximum(lower[p][:, None, :], 1e-300)).max(-1))
-
-    # --- 1b. dense samples of the most promising intervals (best midpoint, largest bound)
-    k_top = min(2, n_ev - 1)
-    picks = [np.argsort(-score, axis=1)[:, :k_top]]
-    for p in orders:
-        rel = (bounds[p][:, :-1, :] / np.maximum(lower[p][:, None, :], 1e-300)).max(-1)
-        picks.append(np.argsort(-rel, axis=1)[:, :k_top])
-    done = np.zeros((n_v, n_ev), dtype=bool)
-    for pk in picks:
-        done[np.arange(n_v)[:, None], pk] = True
-    blocks = [np.nonzero(done)]
-
-    def run(iv_s, ie_s):
-        iv_f, ie_f, tau_f, blk = _dense_samples(iv_s, ie_s, dur, h)
-        return iv_f, ie_f, tau_f, blk, _abs_response(sol, phi_obs, iv_f, ie_f, tau_f, orders)
-
-    stage = [run(*blocks[0])]
-    for p in orders:
-        np.maximum.at(lower[p], stage[0][0], stage[0][4][p])
-
-    # --- 2. tail length and the remaining intervals that may hold the maximum -------------
-    tail_len = np.zeros(n_v)
-    for p in orders:
-        b0 = bounds[p][:, -1, :]
-        ratio = b0 / np.maximum(lower[p], 1e-300)
-        if sig_min > 0:
-            need = (np.log(np.maximum(ratio, 1.0)) / sig_min).max(axis=1)
-            need = np.minimum(need, T1 * max(tail_periods, 200.0))
-        else:
-            need = np.full(n_v, T1 * tail_periods)
-        tail_len = np.maximum(tail_len, need)
-    dur[:, -1] = tail_len
-    select = np.zeros((n_v, n_ev), dtype=bool)
-    for p in orders:
-        select |= np.any(bounds[p] >= lower[p][:, None, :] * (1 - 1e-12), axis=2)
-    select[:, -1] = True  # the free vibration (at least its first instant) for every speed
-    select &= ~done
-    stage.append(run(*np.nonzero(select)))
-
-    iv_f = np.concatenate([st[0] for st in stage])
-    ie_f = np.concatenate([st[1] for st in stage])
-    tau_f = np.concatenate([st[2] for st in stage])
-    blk = np.concatenate(
-        [stage[0][3], stage[1][3] + (stage[0][3].max() + 1 if stage[0][3].size else 0)]
-    )
-    total = iv_f.size
-    arange = np.arange(total)
-    pos = sol.events.pos
+        np.maximum.at(lower[p], first.iv, first.ay[p])
+    # 2. the free vibration's length, then every other interval that may hold the maximum
+    grid.dur[:, -1] = _tail_length(bounds, lower, orders, grid, tail_periods)
+    select = _intervals_reaching(bounds, lower, orders, done.shape) & ~done
+    second = _sample(sol, phi_obs, orders, grid, *np.nonzero(select))
+    # 3. maxima of all samples, Newton polish
+    smp = _merge(first, second)
     out: dict[int, PeakSearch] = {}
     for p in orders:
-        ay = np.concatenate([st[4][p] for st in stage], axis=0)  # (N, n_obs)
-        value = np.full((n_v, n_obs), -1.0)
-        obs_idx = np.broadcast_to(np.arange(n_obs), ay.shape)
-        rows = np.broadcast_to(iv_f[:, None], ay.shape)
-        np.maximum.at(value, (rows, obs_idx), ay)
-        first = np.full((n_v, n_obs), total)
-        hit = ay == value[iv_f]
-        np.minimum.at(
-            first, (rows[hit], obs_idx[hit]), np.broadcast_to(arange[:, None], ay.shape)[hit]
-        )
-        time = t_ev[iv_f[first], ie_f[first]] + tau_f[first]
-        # local maxima (within one block of samples) close to the best: Newton candidates
-        same = np.zeros(total, dtype=bool)
-        same[1:] = blk[1:] == blk[:-1]
-        loc = np.ones_like(ay, dtype=bool)
-        loc[1:] &= ~same[1:, None] | (ay[1:] >= ay[:-1])
-        loc[:-1] &= ~same[1:, None] | (ay[:-1] >= ay[1:])
-        delta = 1.0 - np.cos(np.pi / samples_per_period)
-        loc &= ay >= (1.0 - 1.5 * delta) * value[iv_f]
-        gidx, gobs = np.nonzero(loc)
-        if gidx.size:
-            civ, cie = iv_f[gidx], ie_f[gidx]
-            vc = sol.speeds[civ]
-            t_c = t_ev[civ, cie] + tau_f[gidx]
-            phi_c = phi_obs[gobs]  # (Nc, n_m)
-            y_start = np.einsum("nm,nm->n", sol.evaluate(civ, cie, tau_f[gidx], (p,))[0], phi_c)
-            sgn = np.sign(y_start)
-            bestv = np.abs(y_start)
-            bestt = t_c.copy()
-            for _ in range(newton_steps):
-                # Newton in absolute time; the interval is looked up again at every iterate so
-                # that a maximum just across an event is reached from either side
-                ie_c = np.clip(np.searchsorted(pos, t_c * vc, side="right") - 1, 0, n_ev - 1)
-                tau_c = t_c - pos[ie_c] / vc
-                d1, d2 = sol.evaluate(civ, ie_c, tau_c, (p + 1, p + 2))
-                g1 = np.einsum("nm,nm->n", d1, phi_c) * sgn
-                g2 = np.einsum("nm,nm->n", d2, phi_c) * sgn
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    step = np.where(g2 < 0, -g1 / g2, np.sign(g1) * 0.25 * h)
-                step = np.clip(np.nan_to_num(step), -h, h)
-                t_c = np.maximum(t_c + step, 0.0)
-                ie_c = np.clip(np.searchsorted(pos, t_c * vc, side="right") - 1, 0, n_ev - 1)
-                tau_c = t_c - pos[ie_c] / vc
-                yv = np.abs(np.einsum("nm,nm->n", sol.evaluate(civ, ie_c, tau_c, (p,))[0], phi_c))
-                better = yv > bestv
-                bestv = np.where(better, yv, bestv)
-                bestt = np.where(better, t_c, bestt)
-            cur = np.full((n_v, n_obs), -1.0)
-            np.maximum.at(cur, (civ, gobs), bestv)
-            upd = cur > value
-            if np.any(upd):
-                win = np.nonzero(upd[civ, gobs] & (bestv == cur[civ, gobs]))[0]
-                time[civ[win], gobs[win]] = bestt[win]
-                value = np.where(upd, cur, value)
-        out[p] = PeakSearch(value=value, time=time)
+        ay = np.concatenate([first.ay[p], second.ay[p]], axis=0)  # (N, n_obs)
+        out[p] = _order_peaks(sol, phi_obs, p, smp, ay, grid, samples_per_period, newton_steps)
     return out
 
 

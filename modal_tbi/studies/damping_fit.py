@@ -203,6 +203,158 @@ def _solve_peak(mf: _MF, target: float, sel: slice | NDArray, lo: float, hi: flo
     return dz, g(dz)
 
 
+def _band_inputs(bridge, train, speeds, criterion) -> tuple[Bridge, Train, FloatArray]:
+    """The checked criterion, bridge, single train and speed band (>= 3 speeds)."""
+    if criterion not in CRITERIA:
+        raise bad_value("criterion", criterion, f"use one of {', '.join(CRITERIA)}")
+    br = load_bridge(bridge)
+    tr = load_train(train)
+    if isinstance(tr, TrainSet):
+        raise bad_value("train", tr.name, "fit one train at a time: " + ", ".join(tr.names))
+    v = band_speeds() if speeds is None else np.asarray(speeds, dtype=float)
+    if v.size < 3:
+        raise bad_value("speeds", v.size, "give at least 3 speeds spanning the resonance")
+    return br, tr, v
+
+
+def _tbi_sweep(br, tr, v, model, tbi_envelope, kwargs) -> FloatArray:
+    """The TBI envelope over the band: swept, or the given one (checked: one per speed)."""
+    if tbi_envelope is None:
+        return sweep(br, tr, v, models=(model,), **kwargs).envelope(model)
+    env_tbi = np.asarray(tbi_envelope, dtype=float)
+    if env_tbi.shape != v.shape:
+        raise bad_value("tbi_envelope", env_tbi.shape, f"give one value per speed ({v.size})")
+    return env_tbi
+
+
+def _resonance_of_peak(
+    env_mf: FloatArray, v: FloatArray, d: float, f: FloatArray
+) -> tuple[int, int, int, bool]:
+    """The MF maximum and its resonance: (index, order k, mode n, in band).
+
+    The resonance is the nearest v = d f_n / k of the first three modes; the case is in band
+    (as ERRI D214 kept it) when the maximum is an interior peak within `RESONANCE_TOL` of it
+    and k <= `MAX_ORDER`.
+    """
+    i_mf = int(np.argmax(env_mf))
+    cands = [(*_nearest_order(v[i_mf], d, float(fn)), n + 1) for n, fn in enumerate(f[:3])]
+    k_mf, dist, mode_mf = min(cands, key=lambda c: c[1])
+    in_band = _is_interior_peak(env_mf, i_mf) and dist <= RESONANCE_TOL and k_mf <= MAX_ORDER
+    return i_mf, k_mf, mode_mf, in_band
+
+
+def _fit_highest_peak(
+    mf: _MF, env_tbi: FloatArray, lo: float, hi: float, in_band: bool
+) -> tuple[float, float, str]:
+    """ERRI's criterion: the highest MF peak in the band equals the highest TBI peak.
+
+    Returns (dzeta, residual, message); nan dzeta when the case is excluded.
+    """
+    if not in_band:
+        message = (
+            "no resonance peak in the band (MF maximum at a band edge or not near d f_n/k): "
+            "excluded, as in ERRI D214"
+        )
+        return float("nan"), float("nan"), message
+    dz, _ = _solve_peak(mf, float(env_tbi.max()), slice(None), lo, hi, 1e-6)
+    residual = float(mf(dz).max()) / float(env_tbi.max()) - 1.0
+    return dz, residual, "ok"
+
+
+def _fit_envelope(
+    mf: _MF, env_tbi: FloatArray, lo: float, hi: float, in_band: bool
+) -> tuple[float, float, str]:
+    """Least squares between the envelopes: (dzeta, RMS relative misfit, message)."""
+
+    def misfit(x):
+        return float(np.sqrt(np.mean((mf(x) / env_tbi - 1.0) ** 2)))
+
+    res = optimize.minimize_scalar(
+        misfit, bounds=(lo, hi), method="bounded", options={"xatol": 1e-6}
+    )
+    message = "ok"
+    if not in_band:
+        message = (
+            "no resonance peak in the band: the envelope fit is dominated by off-resonance speeds"
+        )
+    return float(res.x), float(res.fun), message
+
+
+def _fit_window(
+    mf: _MF,
+    env_mf: FloatArray,
+    env_tbi: FloatArray,
+    v: FloatArray,
+    d: float,
+    f1: float,
+    k: int,
+    lo: float,
+    hi: float,
+) -> ResonanceFit | None:
+    """The fit of resonance order k in its window (halfway to the neighbouring orders).
+
+    None when the window holds fewer than 3 speeds; no dzeta (nan) when its MF maximum is not
+    an interior peak of the window.
+    """
+    vk = d * f1 / k
+    w_lo = 0.5 * (vk + d * f1 / (k + 1))
+    w_hi = 0.5 * (vk + d * f1 / (k - 1)) if k > 1 else v[-1]
+    sel = np.nonzero((v >= w_lo) & (v <= w_hi))[0]
+    if sel.size < 3:
+        return None
+    j = int(sel[np.argmax(env_mf[sel])])
+    ok = _is_interior_peak(env_mf, j) and sel[0] < j < sel[-1]
+    if not ok:
+        nan = float("nan")
+        return ResonanceFit(
+            k, vk, nan, float(env_mf[sel].max()), float(env_tbi[sel].max()), nan, nan, False
+        )
+    dzk, _ = _solve_peak(mf, float(env_tbi[sel].max()), sel, lo, hi, 1e-6)
+    fitted = float(mf(dzk)[sel].max())
+    return ResonanceFit(
+        k,
+        vk,
+        dzk,
+        float(env_mf[sel].max()),
+        float(env_tbi[sel].max()),
+        fitted,
+        fitted / float(env_tbi[sel].max()) - 1.0,
+        True,
+    )
+
+
+def _fit_per_resonance(
+    mf: _MF,
+    env_mf: FloatArray,
+    env_tbi: FloatArray,
+    v: FloatArray,
+    d: float,
+    f1: float,
+    lo: float,
+    hi: float,
+) -> tuple[float, float, str, list[ResonanceFit]]:
+    """One dzeta per order k with d f1 / k in the band; the order holding the highest MF peak
+    stands for the case.  Returns (dzeta, residual, message, fits per order)."""
+    ks = [k for k in range(1, MAX_ORDER + 1) if v[0] <= d * f1 / k <= v[-1]]
+    fits = [_fit_window(mf, env_mf, env_tbi, v, d, f1, k, lo, hi) for k in ks]
+    per = [r for r in fits if r is not None]
+    good = [r for r in per if r.resonance_in_band]
+    if not good:
+        nan = float("nan")
+        return nan, nan, "no resonance peak inside any window d f1/k: excluded", per
+    top = max(good, key=lambda r: r.peak_mf)
+    return top.delta_zeta, top.residual, "ok", per
+
+
+def _final_message(message: str, dz: float, lo: float, hi: float) -> str:
+    """The message, overridden when dzeta is at a search bound (or, else, negative)."""
+    if math.isfinite(dz) and (dz <= lo + 1e-9 or dz >= hi - 1e-9):
+        message = f"dzeta at the search bound ({100 * dz:.3g} %): the TBI peak is out of reach"
+    if math.isfinite(dz) and dz < 0 and message == "ok":
+        message = "TBI peak above MF: negative additional damping"
+    return message
+
+
 def fit_additional_damping(
     bridge: Bridge | str,
     train: Train | str,
@@ -240,108 +392,25 @@ def fit_additional_damping(
     -------
     DampingFit
     """
-    if criterion not in CRITERIA:
-        raise bad_value("criterion", criterion, f"use one of {', '.join(CRITERIA)}")
-    br = load_bridge(bridge)
-    tr = load_train(train)
-    if isinstance(tr, TrainSet):
-        raise bad_value("train", tr.name, "fit one train at a time: " + ", ".join(tr.names))
-    v = band_speeds() if speeds is None else np.asarray(speeds, dtype=float)
-    if v.size < 3:
-        raise bad_value("speeds", v.size, "give at least 3 speeds spanning the resonance")
+    br, tr, v = _band_inputs(bridge, train, speeds, criterion)
     ms = br.modes(kwargs.get("n_modes"), kwargs.get("fmax"))
     f1 = float(ms.f[0])
     zeta = float(br.damping_ratio)
     d = characteristic_length(tr)
-    if tbi_envelope is None:
-        env_tbi = sweep(br, tr, v, models=(model,), **kwargs).envelope(model)
-    else:
-        env_tbi = np.asarray(tbi_envelope, dtype=float)
-        if env_tbi.shape != v.shape:
-            raise bad_value("tbi_envelope", env_tbi.shape, f"give one value per speed ({v.size})")
+    env_tbi = _tbi_sweep(br, tr, v, model, tbi_envelope, kwargs)
     mf = _MF(br, tr, v, kwargs)
     env_mf = mf(0.0)
     lo, hi = -zeta, float(max_delta_zeta)
-    i_mf = int(np.argmax(env_mf))
-    # resonance of any of the first three modes: v = d f_n / k
-    cands = [(*_nearest_order(v[i_mf], d, float(fn)), n + 1) for n, fn in enumerate(ms.f[:3])]
-    k_mf, dist, mode_mf = min(cands, key=lambda c: c[1])
-    in_band = _is_interior_peak(env_mf, i_mf) and dist <= RESONANCE_TOL and k_mf <= MAX_ORDER
+    i_mf, k_mf, mode_mf, in_band = _resonance_of_peak(env_mf, v, d, ms.f)
     per: list[ResonanceFit] = []
-    message = "ok"
-    dz = float("nan")
-    residual = float("nan")
     if criterion == "highest-peak":
-        if in_band:
-            dz, _ = _solve_peak(mf, float(env_tbi.max()), slice(None), lo, hi, 1e-6)
-            residual = float(mf(dz).max()) / float(env_tbi.max()) - 1.0
-        else:
-            message = (
-                "no resonance peak in the band (MF maximum at a band edge or not near d f_n/k): "
-                "excluded, as in ERRI D214"
-            )
+        dz, residual, message = _fit_highest_peak(mf, env_tbi, lo, hi, in_band)
     elif criterion == "envelope":
-
-        def misfit(x):
-            return float(np.sqrt(np.mean((mf(x) / env_tbi - 1.0) ** 2)))
-
-        res = optimize.minimize_scalar(
-            misfit, bounds=(lo, hi), method="bounded", options={"xatol": 1e-6}
-        )
-        dz, residual = float(res.x), float(res.fun)
-        if not in_band:
-            message = "no resonance peak in the band: the envelope fit is dominated by off-resonance speeds"
+        dz, residual, message = _fit_envelope(mf, env_tbi, lo, hi, in_band)
     else:  # per-resonance
-        ks = [k for k in range(1, MAX_ORDER + 1) if v[0] <= d * f1 / k <= v[-1]]
-        for k in ks:
-            vk = d * f1 / k
-            # window: halfway to the neighbouring orders
-            w_lo = 0.5 * (vk + d * f1 / (k + 1))
-            w_hi = 0.5 * (vk + d * f1 / (k - 1)) if k > 1 else v[-1]
-            sel = np.nonzero((v >= w_lo) & (v <= w_hi))[0]
-            if sel.size < 3:
-                continue
-            j = int(sel[np.argmax(env_mf[sel])])
-            ok = _is_interior_peak(env_mf, j) and sel[0] < j < sel[-1]
-            if ok:
-                dzk, _ = _solve_peak(mf, float(env_tbi[sel].max()), sel, lo, hi, 1e-6)
-                fitted = float(mf(dzk)[sel].max())
-                per.append(
-                    ResonanceFit(
-                        k,
-                        vk,
-                        dzk,
-                        float(env_mf[sel].max()),
-                        float(env_tbi[sel].max()),
-                        fitted,
-                        fitted / float(env_tbi[sel].max()) - 1.0,
-                        True,
-                    )
-                )
-            else:
-                per.append(
-                    ResonanceFit(
-                        k,
-                        vk,
-                        float("nan"),
-                        float(env_mf[sel].max()),
-                        float(env_tbi[sel].max()),
-                        float("nan"),
-                        float("nan"),
-                        False,
-                    )
-                )
-        good = [r for r in per if r.resonance_in_band]
-        if good:  # the order holding the highest MF peak stands for the case
-            top = max(good, key=lambda r: r.peak_mf)
-            dz, residual = top.delta_zeta, top.residual
-        else:
-            message = "no resonance peak inside any window d f1/k: excluded"
-    if math.isfinite(dz) and (dz <= lo + 1e-9 or dz >= hi - 1e-9):
-        message = f"dzeta at the search bound ({100 * dz:.3g} %): the TBI peak is out of reach"
-    env_fit = mf(dz) if math.isfinite(dz) else np.full_like(v, np.nan)
-    if math.isfinite(dz) and dz < 0 and message == "ok":
-        message = "TBI peak above MF: negative additional damping"
+        dz, residual, message, per = _fit_per_resonance(mf, env_mf, env_tbi, v, d, f1, lo, hi)
+    has_fit = math.isfinite(dz)
+    env_fit = mf(dz) if has_fit else np.full_like(v, np.nan)
     return DampingFit(
         delta_zeta=dz,
         model=model.upper(),
@@ -349,12 +418,10 @@ def fit_additional_damping(
         zeta=zeta,
         peak_mf=float(env_mf.max()),
         peak_tbi=float(env_tbi.max()),
-        peak_mf_fitted=float(np.nanmax(env_fit)) if math.isfinite(dz) else float("nan"),
+        peak_mf_fitted=float(np.nanmax(env_fit)) if has_fit else float("nan"),
         critical_speed_mf=float(v[i_mf]),
         critical_speed_tbi=float(v[int(np.argmax(env_tbi))]),
-        critical_speed_fitted=float(v[int(np.nanargmax(env_fit))])
-        if math.isfinite(dz)
-        else float("nan"),
+        critical_speed_fitted=float(v[int(np.nanargmax(env_fit))]) if has_fit else float("nan"),
         residual=residual,
         resonance_in_band=bool(in_band),
         resonance_order=int(k_mf),
@@ -365,6 +432,6 @@ def fit_additional_damping(
         envelope_tbi=env_tbi,
         envelope_fitted=env_fit,
         per_resonance=tuple(per),
-        message=message,
+        message=_final_message(message, dz, lo, hi),
         n_mf_evaluations=len(mf.cache),
     )

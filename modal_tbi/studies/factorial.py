@@ -164,6 +164,70 @@ class ScreeningResult:
         return plot_half_normal(self.effects, lenth=self.lenth, **kwargs)
 
 
+def _design(k: int, generators: Mapping[str, str] | str | None) -> tuple[FloatArray, dict]:
+    """Design matrix (runs x k, levels -1/+1) and the two-factor aliases (none if full)."""
+    if not generators:
+        return full_factorial(k), {}
+    if isinstance(generators, str):
+        n_gen = len([g for g in generators.split(",") if g.strip()])
+    else:
+        n_gen = len(generators)
+    des = fractional_factorial(k - n_gen, generators)
+    return des.matrix, des.aliases(2)
+
+
+def _levels(f: Factor, br) -> tuple[object, object]:
+    """(low, high) of one factor: given, or base (1 -/+ relative) with the bridge's value as
+    base (a load factor of 1 for train parameters)."""
+    if f.parameter in QUALITATIVE:
+        if f.low is None or f.high is None:
+            raise bad_value(f"factor {f.name}", f.parameter, "give low and high (e.g. MF, SIM)")
+        return (f.low, f.high)
+    if f.parameter not in BRIDGE_PARAMETERS + TRAIN_PARAMETERS:
+        allowed = ", ".join(BRIDGE_PARAMETERS + TRAIN_PARAMETERS + QUALITATIVE)
+        raise bad_value(f"factor {f.name}", f.parameter, f"use one of {allowed}")
+    if f.relative is None:
+        if f.low is None or f.high is None:
+            raise bad_value(f"factor {f.name}", "levels", "give low and high, or relative")
+        return (float(f.low), float(f.high))
+    if f.parameter in TRAIN_PARAMETERS:
+        base = 1.0
+    elif f.parameter in ("k_phi", "k_v"):
+        base = getattr(br.left, f.parameter)
+    else:
+        base = getattr(br, f.parameter)
+    return (base * (1 - f.relative), base * (1 + f.relative))
+
+
+def _tasks(X, factors, levels, br, train, model, v, response) -> list[dict]:
+    """One task per design row (see `_apply`): the factor settings at that row's levels."""
+    tasks = []
+    for i, row in enumerate(X):
+        settings = {f.parameter: levels[j][0 if row[j] < 0 else 1] for j, f in enumerate(factors)}
+        tasks.append(
+            {
+                "key": f"run{i}",
+                "bridge": dc.replace(br),
+                "train": train,
+                "model": model,
+                "settings": settings,
+                "speeds": v.tolist(),
+                "response": response,
+            }
+        )
+    return tasks
+
+
+def _edge_warnings(rows: list[dict]) -> tuple[str, ...]:
+    """A warning for every run whose maximum sits at the edge of the speed range."""
+    return tuple(
+        f"run {i}: the maximum is at the edge of the speed range ({r['speed'] * KMH_PER_MS:.0f} km/h): "
+        "widen the range so it covers the resonance at every level"
+        for i, r in enumerate(rows)
+        if r["edge"]
+    )
+
+
 def screen(
     bridge,
     train,
@@ -188,65 +252,13 @@ def screen(
     factors = list(factors)
     if not 1 <= len(factors) <= 12:
         raise bad_value("factors", len(factors), "give between 1 and 12 factors")
-    k = len(factors)
-    if generators:
-        gens = generators
-        if isinstance(gens, str):
-            n_gen = len([g for g in gens.split(",") if g.strip()])
-        else:
-            n_gen = len(gens)
-        des = fractional_factorial(k - n_gen, gens)
-        X = des.matrix
-        aliases = des.aliases(2)
-    else:
-        X = full_factorial(k)
-        aliases = {}
-    levels = []
-    for f in factors:
-        if f.parameter in QUALITATIVE:
-            if f.low is None or f.high is None:
-                raise bad_value(f"factor {f.name}", f.parameter, "give low and high (e.g. MF, SIM)")
-            levels.append((f.low, f.high))
-            continue
-        if f.parameter not in BRIDGE_PARAMETERS + TRAIN_PARAMETERS:
-            allowed = ", ".join(BRIDGE_PARAMETERS + TRAIN_PARAMETERS + QUALITATIVE)
-            raise bad_value(f"factor {f.name}", f.parameter, f"use one of {allowed}")
-        if f.relative is not None:
-            if f.parameter in TRAIN_PARAMETERS:
-                base = 1.0
-            elif f.parameter in ("k_phi", "k_v"):
-                base = getattr(br.left, f.parameter)
-            else:
-                base = getattr(br, f.parameter)
-            levels.append((base * (1 - f.relative), base * (1 + f.relative)))
-        else:
-            if f.low is None or f.high is None:
-                raise bad_value(f"factor {f.name}", "levels", "give low and high, or relative")
-            levels.append((float(f.low), float(f.high)))
+    X, aliases = _design(len(factors), generators)
+    levels = [_levels(f, br) for f in factors]
     v = np.asarray(speeds, dtype=float)
-    tasks = []
-    for i, row in enumerate(X):
-        settings = {f.parameter: levels[j][0 if row[j] < 0 else 1] for j, f in enumerate(factors)}
-        tasks.append(
-            {
-                "key": f"run{i}",
-                "bridge": dc.replace(br),
-                "train": train,
-                "model": model,
-                "settings": settings,
-                "speeds": v.tolist(),
-                "response": response,
-            }
-        )
+    tasks = _tasks(X, factors, levels, br, train, model, v, response)
     run_kwargs.setdefault("progress", False)
     rows = run_tasks(tasks, _apply, **run_kwargs)
     y = np.array([r["value"] for r in rows])
-    warn = tuple(
-        f"run {i}: the maximum is at the edge of the speed range ({r['speed'] * KMH_PER_MS:.0f} km/h): "
-        "widen the range so it covers the resonance at every level"
-        for i, r in enumerate(rows)
-        if r["edge"]
-    )
     names = tuple(f.name for f in factors)
     eff = estimate_effects(X, y, names, log=log, max_order=max_order)
     return ScreeningResult(
@@ -257,7 +269,7 @@ def screen(
         effects=eff,
         lenth=lenth(eff),
         aliases=aliases,
-        warnings=warn,
+        warnings=_edge_warnings(rows),
         critical_speeds=np.array([r["speed"] for r in rows]),
     )
 
