@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from ..errors import InvalidModelError
 from ..modes import ModeShapes
-from .moving_forces import _EXP_CLIP, MAX_SAMPLES, ModalSolution, _chunks
+from .moving_forces import _EXP_CLIP, MAX_SAMPLES, ModalSolution, _chunks, _homogeneous
 
 FloatArray = NDArray[np.float64]
 
@@ -425,7 +425,7 @@ def peaks(
     2. Every interval whose rigorous upper bound reaches ``low`` is sampled densely; the
        others cannot hold the maximum.  The free vibration is followed until its decaying
        bound falls below ``low``.
-    3. Local maxima within ``1 - cos(pi / samples_per_period)`` of the best sample are polished
+    3. Local maxima within ``1.5 (1 - cos(pi / samples_per_period))`` of the best sample are polished
        by Newton's method on the exact derivative.
     """
     sol, phi_obs = _contributing(sol, phi_obs)
@@ -530,7 +530,7 @@ def free_vibration_peaks(
     w = ms.omega
     wd = w * np.sqrt(1 - zeta**2)
     s = -zeta * w + 1j * wd
-    X = q0 + 1j * (s.real * q0 - qd0) / s.imag  # Re(X e^{s t}) starts at q0 with slope qd0
+    X = _homogeneous(s, q0, qd0)  # Re(X e^{s t}) starts at q0 with slope qd0
     out = {}
     sig = (zeta * w).min()
     h = 2 * np.pi / w.max() / samples_per_period

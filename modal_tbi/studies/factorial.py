@@ -20,6 +20,7 @@ from .._toml import read_toml
 from ..analysis import sweep
 from ..analysis.speeds import parse_speeds
 from ..bridges import load_bridge
+from ..codes.erri_d214 import SPEED_BAND_KMH
 from ..errors import DataFileError, bad_value
 from ..stats.doe import (
     Lenth,
@@ -193,6 +194,10 @@ def _levels(f: Factor, br) -> tuple[object, object]:
     if f.parameter in TRAIN_PARAMETERS:
         base = 1.0
     elif f.parameter in ("k_phi", "k_v"):
+        if not hasattr(br, "left"):
+            raise bad_value(
+                f"factor {f.name}", f.parameter, "k_phi and k_v need a spring-supported bridge"
+            )
         base = getattr(br.left, f.parameter)
     else:
         base = getattr(br, f.parameter)
@@ -281,7 +286,7 @@ def screen_from_toml(path) -> ScreeningResult:
     for key in ("bridge", "train", "factor"):
         if key not in data:
             raise DataFileError(f"{p}: field {key!r} is missing: add it (see README)")
-    speeds = data.get("speeds_kmh", "150:350:1")
+    speeds = data.get("speeds_kmh", "{:g}:{:g}:1".format(*SPEED_BAND_KMH))
     v = parse_speeds(speeds if isinstance(speeds, str) else ",".join(str(x) for x in speeds))
     facs = []
     for i, t in enumerate(data["factor"]):

@@ -136,3 +136,16 @@ def test_screening_plots(mplcleanup):
         plotting.plot_interaction(X, y, list("ABC"), "B", "C"),
     ):
         assert ax.has_data()
+
+
+def test_support_factor_on_a_simply_supported_bridge_is_bad_input():
+    """A relative k_phi factor on a bridge without springs is a one-line input error naming the
+    factor (it used to end in an AttributeError before any run)."""
+    with pytest.raises(InvalidModelError, match="factor kphi.*spring-supported"):
+        sc.screen(
+            "erri-d214-10m",
+            "ICE2",
+            [sc.Factor("kphi", "k_phi", relative=0.2), sc.Factor("EI", "EI", relative=0.1)],
+            np.array([200.0, 210.0]) / 3.6,
+            workers=1,
+        )
