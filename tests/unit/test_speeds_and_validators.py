@@ -1,0 +1,122 @@
+"""Speed/range text and the shared validators: values, and messages that name the parameter,
+the value and the fix (the one-line error contract).  Exact expectations: pure parsing."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from modal_tbi._validate import at_least, check_int, fraction, positive
+from modal_tbi.analysis.speeds import parse_range, parse_speeds
+from modal_tbi.errors import InvalidModelError
+from modal_tbi.units import KMH
+
+
+@pytest.mark.parametrize(
+    ("text", "kmh"),
+    [
+        ("150:350:1", np.arange(150.0, 351.0, 1.0)),
+        (" 100:110:5 ", np.array([100.0, 105.0, 110.0])),
+        ("100:111:5", np.array([100.0, 105.0, 110.0])),  # STOP not on the grid: not passed
+        ("0.5:0.5:1", np.array([0.5])),  # START == STOP: one speed
+        ("150,200,250", np.array([150.0, 200.0, 250.0])),
+        ("150, 200,", np.array([150.0, 200.0])),  # blanks and a trailing comma
+        ("300", np.array([300.0])),
+    ],
+)
+def test_parse_speeds_values(text, kmh):
+    """START:STOP:STEP includes STOP when it lies on the grid; lists keep their order; the
+    result is in m/s (km/h * KMH)."""
+    v = parse_speeds(text)
+    np.testing.assert_array_equal(v, kmh * KMH)
+
+
+@pytest.mark.parametrize(
+    ("text", "fix"),
+    [
+        ("abc", "write START:STOP:STEP in km/h"),
+        ("150:350", "write START:STOP:STEP in km/h"),
+        ("150:350:1:2", "write START:STOP:STEP in km/h"),
+        ("150:350:0", "STEP must be positive"),
+        ("150:350:-1", "STEP must be positive"),
+        ("150:inf:1", "STEP must be positive"),
+        ("350:150:1", "the range is empty"),
+        (",", "the speed range is empty"),
+        ("0,100", "speeds must be positive km/h"),
+        ("-5:10:5", "speeds must be positive km/h"),
+    ],
+)
+def test_parse_speeds_errors_name_flag_value_and_fix(text, fix):
+    """Each bad speed text gives ``--speeds='<text>' is invalid: <fix>``."""
+    with pytest.raises(InvalidModelError) as exc:
+        parse_speeds(text)
+    msg = str(exc.value)
+    assert msg.startswith(f"--speeds={text!r} is invalid: ") and fix in msg
+
+
+def test_parse_range_values_and_errors():
+    """Spans: one value or START:STOP:STEP (STOP included); errors name the flag given."""
+    np.testing.assert_array_equal(parse_range("5:30:5", "--spans"), [5, 10, 15, 20, 25, 30])
+    np.testing.assert_array_equal(parse_range("5:31:5", "--spans"), [5, 10, 15, 20, 25, 30])
+    np.testing.assert_array_equal(parse_range("12", "--spans"), [12.0])
+    np.testing.assert_array_equal(parse_range("5:5:1", "--spans"), [5.0])  # START == STOP
+    for bad, fix in (
+        ("a:b:c", "write START:STOP:STEP, e.g. 5:30:1"),
+        ("5:30", "STEP > 0 and STOP >= START"),
+        ("5:30:0", "STEP > 0 and STOP >= START"),
+        ("30:5:1", "STEP > 0 and STOP >= START"),
+    ):
+        with pytest.raises(InvalidModelError) as exc:
+            parse_range(bad, "--spans")
+        assert str(exc.value).startswith(f"--spans={bad!r} is invalid: ") and fix in str(exc.value)
+
+
+def test_validators_accept_and_return_floats():
+    assert positive("span", "12.5", "m") == 12.5 and isinstance(positive("span", 3, "m"), float)
+    assert at_least("steps_per_period", 2, 2.0, "use at least 2") == 2.0
+    assert fraction("zeta_add", 0.0, "0.005 for 0.5 %", "0.005 = 0.5 %") == 0.0
+    assert fraction("zeta_add", 0.4999, "0.005 for 0.5 %", "0.005 = 0.5 %") == 0.4999
+    assert check_int(3, "n", 1, 10, "fix") == 3 and check_int(10, "n", 1, None, "fix") == 10
+
+
+@pytest.mark.parametrize(
+    ("call", "start", "fix"),
+    [
+        (
+            lambda: positive("span", 0.0, "m"),
+            "span=0.0 is invalid: ",
+            "positive, finite number in m",
+        ),
+        (lambda: positive("span", -1, "m"), "span=-1 is invalid: ", "positive, finite number in m"),
+        (lambda: positive("span", float("inf"), "m"), "span=inf is invalid: ", "finite"),
+        (lambda: positive("EI", "x", "N m^2"), "EI='x' is invalid: ", "positive number in N m^2"),
+        (lambda: positive("EI", True, "N m^2"), "EI=True is invalid: ", "positive number"),
+        (lambda: at_least("steps", 1.9, 2.0, "use >= 2"), "steps=1.9 is invalid: ", "use >= 2"),
+        (lambda: at_least("steps", float("nan"), 2.0, "use >= 2"), "steps=nan", "use >= 2"),
+        (lambda: at_least("steps", None, 2.0, "use >= 2"), "steps=None is invalid: ", "use >= 2"),
+        (
+            lambda: fraction("zeta_add", 0.5, "0.005 for 0.5 %", "0.005 = 0.5 %"),
+            "zeta_add=0.5 is invalid: ",
+            "it is a fraction, not a percentage: 0.005 = 0.5 %",
+        ),
+        (
+            lambda: fraction("zeta_add", -0.01, "0.005 for 0.5 %", "0.005 = 0.5 %"),
+            "zeta_add=-0.01 is invalid: ",
+            "give a fraction >= 0, e.g. 0.005 for 0.5 %",
+        ),
+        (
+            lambda: fraction("zeta_add", "half", "0.005 for 0.5 %", "0.005 = 0.5 %"),
+            "zeta_add='half' is invalid: ",
+            "give a fraction, e.g. 0.005 for 0.5 %",
+        ),
+        (lambda: check_int(0, "n", 1, 10, "choose 1 to 10"), "n=0 is invalid: ", "choose 1 to 10"),
+        (lambda: check_int(11, "n", 1, 10, "choose 1 to 10"), "n=11 is invalid: ", "choose"),
+        (lambda: check_int(2.0, "n", 1, 10, "whole"), "n=2.0 is invalid: ", "whole"),
+        (lambda: check_int(True, "n", 0, 10, "whole"), "n=True is invalid: ", "whole"),
+    ],
+)
+def test_validator_messages(call, start, fix):
+    """Messages: ``parameter=value is invalid: fix`` with the value as given."""
+    with pytest.raises(InvalidModelError) as exc:
+        call()
+    assert str(exc.value).startswith(start) and fix in str(exc.value)
