@@ -285,3 +285,21 @@ def test_output_into_missing_folder_exits_2(capsys, tmp_path):
     )
     assert rc == 2
     assert "--out" in err and "does not exist" in err and len(err.strip().splitlines()) == 1
+
+
+def test_span_sweep_writes_table_and_figure(capsys, tmp_path, mplcleanup):
+    """`span-sweep` writes its rows through `studies.span_sweep.write_span_rows` (.csv, .json;
+    anything else is bad input) and its figure through `plotting.plot_span_sweep`."""
+    import csv
+
+    base = ["span-sweep", "--spans", "8", "--models", "MF", "--speeds", "150:350:50"]
+    out, png = tmp_path / "spans.csv", tmp_path / "spans.png"
+    rc, _, _ = run(capsys, *base, "--workers", "1", "--out", str(out), "--plot", str(png))
+    assert rc == 0 and png.stat().st_size > 0
+    rows = list(csv.DictReader(out.open()))
+    assert len(rows) == 1 and float(rows[0]["span_m"]) == 8.0 and "key" not in rows[0]
+    assert float(rows[0]["MF_peak_acc_ms2"]) > 0
+    rc, out_json, _ = run(capsys, *base, "--workers", "1", "--json")
+    assert json.loads(out_json)["rows"][0]["MF_peak_acc_ms2"] == float(rows[0]["MF_peak_acc_ms2"])
+    rc, _, err = run(capsys, *base, "--workers", "1", "--out", str(tmp_path / "spans.txt"))
+    assert rc == 2 and "--out" in err
