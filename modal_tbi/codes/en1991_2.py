@@ -55,7 +55,10 @@ def additional_damping_percent(span: float) -> float:
     L = _span(span)
     if L >= 30.0:
         return 0.0
-    return (0.0187 * L - 0.00064 * L**2) / (1.0 - 0.0441 * L - 0.0044 * L**2 + 0.000255 * L**3)
+    dz = (0.0187 * L - 0.00064 * L**2) / (1.0 - 0.0441 * L - 0.0044 * L**2 + 0.000255 * L**3)
+    # the numerator L (0.0187 - 0.00064 L) changes sign at L = 29.22 m: the curve of EN 1991-2
+    # Figure 6.15 is zero there, not slightly negative (-0.005 % at 29.9 m)
+    return max(dz, 0.0)
 
 
 #: lower-bound structural damping (EN 1991-2 Table 6.6): (value at L >= 20 m, slope per m below)

@@ -48,3 +48,18 @@ def test_mode_rule_and_speeds():
     v = ec.check_speeds(300 / 3.6)
     assert v[0] == 40.0 and v[-1] <= 1.2 * 300 / 3.6 + 1e-9 and np.allclose(np.diff(v), 1 / 3.6)
     assert ec.max_check_speed(100.0) == pytest.approx(120.0)
+
+
+def test_additional_damping_is_never_negative():
+    """The numerator of eq. (6.13), L (0.0187 - 0.00064 L), changes sign at L = 29.22 m; the
+    curve (Figure 6.15) is zero from there to 30 m, not -0.002 % at 29.5 m.  Continuous at
+    the sign change, positive just before it (0.0018 % at 29 m by hand)."""
+    L0 = 0.0187 / 0.00064
+    assert ec.additional_damping_percent(29.0) == pytest.approx(
+        (0.0187 * 29 - 0.00064 * 29**2) / (1 - 0.0441 * 29 - 0.0044 * 29**2 + 0.000255 * 29**3),
+        rel=1e-12,
+    )
+    assert ec.additional_damping_percent(29.0) > 0
+    for L in (L0 + 1e-9, 29.5, 29.9, 29.999):
+        assert ec.additional_damping_percent(L) == 0.0
+    assert ec.additional_damping_percent(L0 - 1e-6) == pytest.approx(0.0, abs=1e-6)
