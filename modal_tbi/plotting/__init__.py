@@ -8,7 +8,7 @@ writes files (`save` is for the command line); units for display come from `unit
 """
 
 from .base import save
-from .responses import plot_modes, plot_sweep, plot_time_response
+from .responses import plot_modes, plot_passage, plot_sweep, plot_time_response
 from .studies import (
     plot_damping_curve,
     plot_half_normal,
@@ -25,6 +25,7 @@ __all__ = [
     "plot_marginal_means",
     "plot_modes",
     "plot_normal",
+    "plot_passage",
     "plot_span_sweep",
     "plot_sweep",
     "plot_time_response",

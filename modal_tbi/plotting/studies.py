@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 from scipy import stats
 
+from ..codes.en1990_a2 import ACC_LIMIT_BALLASTED, ACC_LIMIT_DIRECT_FASTENED
 from ..codes.en1991_2 import additional_damping_percent
 from ..stats.doe import half_normal_scores
 from .base import axes as _axes
@@ -30,11 +31,7 @@ def plot_damping_curve(curve, *, x: str = "span", ax=None, **kwargs: Any):
     dz = curve.column("delta_zeta_percent")
     key = "span_m" if x == "span" else "f1_hz"
     xs = curve.column(key)
-    trains = sorted({r["train"] for r in curve.rows})
-    names = np.array([r["train"] for r in curve.rows])
-    for t in trains:
-        sel = names == t
-        ax.plot(xs[sel], dz[sel], "o", ms=4, alpha=0.7, label=f"{curve.model} vs MF, {t}", **kwargs)
+    _curve_points(ax, curve, xs, dz, x, kwargs)
     grid = np.linspace(np.nanmin(xs), np.nanmax(xs), 200)
     if x == "span":
         ax.plot(
@@ -55,10 +52,50 @@ def plot_damping_curve(curve, *, x: str = "span", ax=None, **kwargs: Any):
         ax.set_xlabel("first natural frequency f1 [Hz]")
     ax.axhline(0, color="k", lw=0.5)
     ax.set_ylabel("additional damping Δζ [%]")
-    ax.set_title(f"additional damping ({curve.criterion})")
+    n_fit = int(np.isfinite(dz).sum())
+    ax.set_title(f"additional damping ({curve.criterion}): {n_fit} of {dz.size} cases fitted")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     return ax
+
+
+_MASS_MARKERS = "osD^v<>p*h"
+
+
+def _curve_points(ax, curve, xs, dz, x: str, kwargs) -> None:
+    """The fitted cases, coloured by f1 (against span) or by span (against f1), one marker per
+    mass per length and one edge colour per train; excluded cases (no Δζ: no resonance peak
+    in the band) as grey crosses on the zero line, counted in the legend."""
+    other = curve.column("f1_hz" if x == "span" else "span_m")
+    masses = curve.column("mass_kg_per_m")
+    trains = np.array([r["train"] for r in curve.rows])
+    ok = np.isfinite(dz)
+    sc = None
+    for im, m in enumerate(np.unique(masses[np.isfinite(masses)])):
+        for t in sorted(set(trains)):
+            sel = ok & (masses == m) & (trains == t)
+            if not sel.any():
+                continue
+            sc = ax.scatter(
+                xs[sel],
+                dz[sel],
+                c=other[sel],
+                cmap="viridis",
+                vmin=np.nanmin(other),
+                vmax=np.nanmax(other),
+                marker=_MASS_MARKERS[im % len(_MASS_MARKERS)],
+                s=22,
+                edgecolors="k" if t == sorted(set(trains))[0] else "r",
+                linewidths=0.4,
+                label=f"{curve.model} vs MF, {t}, {m / 1e3:g} t/m",
+                **kwargs,
+            )
+    if sc is not None:
+        cb = ax.figure.colorbar(sc, ax=ax, pad=0.01)
+        cb.set_label("f1 [Hz]" if x == "span" else "span [m]")
+    n_ex = int((~ok).sum())
+    if n_ex:
+        ax.plot(xs[~ok], np.zeros(n_ex), "x", color="0.5", ms=5, label=f"excluded ({n_ex})")
 
 
 def plot_half_normal(effects, *, lenth=None, ax=None, **kwargs: Any):
@@ -165,8 +202,14 @@ def plot_span_sweep(rows: list[dict[str, Any]], *, axs=None):
             if k.endswith("_peak_acc_ms2"):
                 xs = [r[key] for r in rows]
                 ax.plot(xs, [r[k] for r in rows], "o-", label=k.split("_")[0])
+        ax.axhline(ACC_LIMIT_BALLASTED, color="k", ls="--", lw=1, label="3.5 m/s² ballasted")
+        ax.axhline(
+            ACC_LIMIT_DIRECT_FASTENED, color="k", ls=":", lw=1, label="5 m/s² direct fastening"
+        )
         ax.set_xlabel(xlabel)
         ax.set_ylabel("peak vertical deck acceleration [m/s²]")
         ax.grid(True, alpha=0.3)
-        ax.legend()
+        ax.legend(fontsize=8)
+    train = rows[0].get("train", "")
+    axs[0].figure.suptitle(f"peak deck acceleration per span, {train} (f1 mid-band, EN damping)")
     return axs
