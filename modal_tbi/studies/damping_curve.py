@@ -29,8 +29,8 @@ from ..codes import en1991_2 as ec
 from ..codes.erri_d214 import band_speeds
 from ..errors import InvalidModelError, MissingDependencyError, bad_value
 from ..trains import Train, characteristic_length, load_train
-from .damping_fit import fit_additional_damping
-from .runner import run_tasks
+from .damping_fit import CRITERIA, _interaction_model, fit_additional_damping
+from .runner import data_digest, run_tasks, task_key
 
 FIELDS = (
     "bridge",
@@ -53,7 +53,11 @@ FIELDS = (
     "length_ratio",
     "en_delta_zeta_percent",
     "message",
+    "contact_loss",
+    "min_contact_ratio",
 )
+#: bumped whenever `_curve_task` changes what a row holds (part of every checkpoint key)
+ROW_SCHEMA = "damping-curve/2"
 
 
 def bridge_family(
@@ -168,6 +172,9 @@ def _curve_task(task: dict[str, Any]) -> dict[str, Any]:
             en_delta_zeta_percent=ec.additional_damping_percent(spec["span_m"]),
             message=f"error: {exc}",
             n_modes=int(n_modes),
+            contact_loss=None,
+            min_contact_ratio=None,
+            contact_loss_events=[],
         )
         row.update(dimensionless(spec, train))
         return row
@@ -192,6 +199,9 @@ def _curve_task(task: dict[str, Any]) -> dict[str, Any]:
         "en_delta_zeta_percent": ec.additional_damping_percent(spec["span_m"]),
         "message": d["message"],
         "n_modes": int(n_modes),
+        "contact_loss": d["contact_loss"],
+        "min_contact_ratio": d["min_contact_ratio"],
+        "contact_loss_events": d["contact_loss_events"],
     }
     row.update(dimensionless(spec, train))
     return row
@@ -277,7 +287,7 @@ def damping_curve(
     trains : sequence of str
         Catalogue trains with vehicle data (ICE2, Eurostar, ...).
     model : str
-        Interaction model (SIM by default, RB2 on request).
+        Interaction model (SIM by default, RB2 on request; not MF).
     speeds : sequence of float, optional
         Band [m/s]; default 150:350:1 km/h.
     criterion : str
@@ -286,24 +296,41 @@ def damping_curve(
         Modes per analysis; default as ERRI D214: every mode up to 30 Hz (at least one), at
         most 3.
     **run_kwargs
-        `run_tasks` options (executor, workers, checkpoint, progress).
+        `run_tasks` options (executor, workers, checkpoint, progress).  The checkpoint key of
+        a row is the digest of all its inputs (`runner.task_key`): a run resumed with other
+        options recomputes.  Rows carry ``contact_loss`` (True when the interaction model lost
+        wheel-rail contact at some speed: that dzeta is invalid; the events are in
+        ``contact_loss_events``) and ``min_contact_ratio``.
     """
     v = band_speeds() if speeds is None else np.asarray(speeds, dtype=float)
     if not bridges:
         raise bad_value("bridges", [], "give at least one bridge (see bridge_family)")
-    tasks = [
-        {
-            "key": f"{b['name']}|{t}|{model}|{criterion}|{v[0]:.6g}:{v[-1]:.6g}:{v.size}",
-            "bridge": b,
-            "train": t,
-            "model": model,
-            "criterion": criterion,
-            "speeds": v.tolist(),
-            "n_modes": n_modes,
-        }
-        for b in bridges
-        for t in trains
-    ]
+    # what every row needs, checked once (not recorded as an error in every row)
+    model = _interaction_model(model)
+    if criterion not in CRITERIA:
+        raise bad_value("criterion", criterion, f"use one of {', '.join(CRITERIA)}")
+    trains = list(trains)
+    if not trains:
+        raise bad_value("trains", [], "give at least one train, e.g. ICE2")
+    # unknown names: one error with a suggestion, before any work; the data (not only the
+    # name or path) of every train goes into the checkpoint key
+    train_data = {i: data_digest(load_train(t)) for i, t in enumerate(trains)}
+    tasks = []
+    for b in bridges:
+        for i, t in enumerate(trains):
+            task = {
+                "study": ROW_SCHEMA,
+                "bridge": dict(b),
+                "train": t,
+                "train_data": train_data[i],
+                "model": model,
+                "criterion": criterion,
+                "speeds": v.tolist(),
+                "n_modes": n_modes,
+            }
+            # every input of the row, and the package version: other options, other key
+            task["key"] = task_key(task)
+            tasks.append(task)
     rows = run_tasks(tasks, _curve_task, **run_kwargs)
     res = CurveResult(rows=tuple(rows), model=model.upper(), criterion=criterion)
     return CurveResult(

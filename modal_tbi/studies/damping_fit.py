@@ -30,6 +30,7 @@ from ..analysis import sweep
 from ..bridges import Bridge, load_bridge
 from ..codes.erri_d214 import band_speeds
 from ..errors import bad_value
+from ..solvers.load_models import TBI_MODELS, get_load_model
 from ..trains import Train, TrainSet, characteristic_length, load_train
 from ..units import KMH_PER_MS
 
@@ -85,6 +86,16 @@ class DampingFit:
     envelope_mf, envelope_tbi, envelope_fitted : ndarray
         Envelopes over the band [m/s^2].
     message : str
+        ``"ok"``, or why the dzeta is missing or doubtful (exclusion, search bound, negative,
+        loss of contact).
+    contact_loss : bool or None
+        True when the interaction sweep had a tensile wheel-deck force (loss of contact) at
+        some speed: its peaks there, and so dzeta, are invalid; None when the TBI envelope was
+        given (`tbi_envelope`), hence not checked.
+    contact_loss_events : tuple of dict
+        Those cases (train, speed_kmh, axle, x_m, min_contact_ratio).
+    min_contact_ratio : float or None
+        Minimum over the band of contact force / static axle load [-] (None if not swept).
     """
 
     delta_zeta: float
@@ -109,6 +120,9 @@ class DampingFit:
     per_resonance: tuple[ResonanceFit, ...] = ()
     message: str = "ok"
     n_mf_evaluations: int = field(default=0)
+    contact_loss: bool | None = None
+    contact_loss_events: tuple = ()
+    min_contact_ratio: float | None = None
 
     @property
     def delta_zeta_percent(self) -> float:
@@ -134,6 +148,9 @@ class DampingFit:
             "resonance_mode": self.resonance_mode,
             "characteristic_length_m": self.characteristic_length,
             "message": self.message,
+            "contact_loss": self.contact_loss,
+            "contact_loss_events": [dict(e) for e in self.contact_loss_events],
+            "min_contact_ratio": _num(self.min_contact_ratio),
         }
         if self.criterion == "per-resonance":
             doc["per_resonance"] = [
@@ -217,14 +234,45 @@ def _band_inputs(bridge, train, speeds, criterion) -> tuple[Bridge, Train, Float
     return br, tr, v
 
 
-def _tbi_sweep(br, tr, v, model, tbi_envelope, kwargs) -> FloatArray:
-    """The TBI envelope over the band: swept, or the given one (checked: one per speed)."""
+def _interaction_model(model) -> str:
+    """The checked name of the interaction model (MF is the one being calibrated)."""
+    lm = get_load_model(model)
+    if not lm.interaction:
+        raise bad_value(
+            "model",
+            model,
+            f"{lm.name} is the model being calibrated, not an interaction model: "
+            f"use one of {', '.join(TBI_MODELS)} (SIM as ERRI D214)",
+        )
+    return lm.name
+
+
+def _tbi_sweep(br, tr, v, model, tbi_envelope, kwargs) -> tuple[FloatArray, tuple | None, float]:
+    """The TBI envelope over the band: swept, or the given one (checked: one per speed), with
+    the contact-loss events (None when not swept) and the minimum contact ratio (nan)."""
     if tbi_envelope is None:
-        return sweep(br, tr, v, models=(model,), **kwargs).envelope(model)
+        r = sweep(br, tr, v, models=(model,), **kwargs)
+        ms = r.results[model]
+        cmin = float("nan") if ms.min_contact_ratio is None else float(ms.min_contact_ratio.min())
+        return r.envelope(model), tuple(ms.contact_loss), cmin
     env_tbi = np.asarray(tbi_envelope, dtype=float)
     if env_tbi.shape != v.shape:
         raise bad_value("tbi_envelope", env_tbi.shape, f"give one value per speed ({v.size})")
-    return env_tbi
+    return env_tbi, None, float("nan")
+
+
+def _contact_message(message: str, model: str, events: tuple | None) -> str:
+    """The message with the loss of contact appended (the dzeta rests on invalid peaks)."""
+    if not events:
+        return message
+    speeds = sorted({round(e["speed_kmh"], 1) for e in events})
+    worst = min(e["min_contact_ratio"] for e in events)
+    where = f"{speeds[0]:g} km/h" if len(speeds) == 1 else f"{speeds[0]:g} to {speeds[-1]:g} km/h"
+    note = (
+        f"loss of wheel-rail contact in {model} at {len(speeds)} speed(s) ({where}) "
+        f"(min F/P = {worst:.3f}): the TBI peaks there and the dzeta are invalid"
+    )
+    return note if message == "ok" else f"{message}; {note}"
 
 
 def _resonance_of_peak(
@@ -375,7 +423,7 @@ def fit_additional_damping(
     train : Train, name or path
         One train with the vehicle data `model` needs.
     model : str
-        Interaction model (``"SIM"`` as ERRI D214, or ``"RB2"``, ...).
+        Interaction model (``"SIM"`` as ERRI D214, or ``"RB2"``, ...); not ``"MF"``.
     speeds : array_like, optional
         Speed band [m/s]; default 150:350:1 km/h (ERRI D214).
     criterion : str
@@ -392,12 +440,13 @@ def fit_additional_damping(
     -------
     DampingFit
     """
+    model = _interaction_model(model)
     br, tr, v = _band_inputs(bridge, train, speeds, criterion)
     ms = br.modes(kwargs.get("n_modes"), kwargs.get("fmax"))
     f1 = float(ms.f[0])
     zeta = float(br.damping_ratio)
     d = characteristic_length(tr)
-    env_tbi = _tbi_sweep(br, tr, v, model, tbi_envelope, kwargs)
+    env_tbi, events, cmin = _tbi_sweep(br, tr, v, model, tbi_envelope, kwargs)
     mf = _MF(br, tr, v, kwargs)
     env_mf = mf(0.0)
     lo, hi = -zeta, float(max_delta_zeta)
@@ -432,6 +481,9 @@ def fit_additional_damping(
         envelope_tbi=env_tbi,
         envelope_fitted=env_fit,
         per_resonance=tuple(per),
-        message=_final_message(message, dz, lo, hi),
+        message=_contact_message(_final_message(message, dz, lo, hi), model, events),
         n_mf_evaluations=len(mf.cache),
+        contact_loss=None if events is None else bool(events),
+        contact_loss_events=() if events is None else events,
+        min_contact_ratio=None if not math.isfinite(cmin) else cmin,
     )

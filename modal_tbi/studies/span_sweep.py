@@ -20,11 +20,16 @@ from ..analysis import sweep
 from ..codes import en1991_2 as ec
 from ..codes.erri_d214 import band_speeds
 from ..errors import bad_value
+from ..solvers.load_models import get_load_model
+from ..trains import load_train
 from ..units import KMH_PER_MS
 from .damping_curve import _beam
-from .runner import run_tasks
+from .runner import data_digest, run_tasks, task_key
 
 __all__ = ["span_sweep", "write_span_rows"]
+
+#: bumped whenever `_span_task` changes what a row holds (part of every checkpoint key)
+ROW_SCHEMA = "span-sweep/2"
 
 
 def span_sweep(
@@ -39,7 +44,9 @@ def span_sweep(
     """ERRI-style span sweep: one bridge per span (f1 at the geometric mean of the EN limits).
 
     Returns one row per span: span, f1, peak acceleration and displacement per model over the
-    band, and the reduction of each TBI model against MF.
+    band, and the reduction of each TBI model against MF.  `run_kwargs` go to `run_tasks`
+    (executor, workers, checkpoint, progress); a checkpoint key is the digest of every input
+    of the row (`runner.task_key`), so a resumed run with other options recomputes.
     """
     bridges = []
     for L in spans:
@@ -57,16 +64,22 @@ def span_sweep(
             }
         )
     v = band_speeds() if speeds is None else np.asarray(speeds, dtype=float)
-    tasks = [
-        {
-            "key": f"{b['name']}|{train}|{','.join(models)}",
+    models = [get_load_model(m).name for m in models]  # unknown names: before any work
+    if not models:
+        raise bad_value("models", [], "give at least one model, e.g. MF,SIM")
+    train_data = data_digest(load_train(train))  # the train's data, not only its name
+    tasks = []
+    for b in bridges:
+        task = {
+            "study": ROW_SCHEMA,
             "bridge": b,
             "train": train,
+            "train_data": train_data,
             "models": list(models),
             "speeds": v.tolist(),
         }
-        for b in bridges
-    ]
+        task["key"] = task_key(task)  # every input and the package version (resume-safe)
+        tasks.append(task)
     return run_tasks(tasks, _span_task, **run_kwargs)
 
 

@@ -9,7 +9,8 @@ import pytest
 
 from modal_tbi.cli import main
 from modal_tbi.codes import en1991_2 as ec
-from modal_tbi.studies.damping_curve import bridge_family, damping_curve, dimensionless
+from modal_tbi.errors import ContactLossWarning
+from modal_tbi.studies.damping_curve import FIELDS, bridge_family, damping_curve, dimensionless
 from modal_tbi.studies.runner import run_tasks
 from modal_tbi.studies.span_sweep import span_sweep
 from modal_tbi.trains import ice2
@@ -131,3 +132,105 @@ def test_model_errors_are_recorded_not_fatal():
         fam, trains=("Eurostar",), model="RB2", speeds=V, executor="serial", progress=False
     )
     assert res.rows[0]["message"].startswith("error:") and res.rows[0]["delta_zeta_percent"] is None
+
+
+def test_contact_loss_is_a_row_field(tmp_path):
+    """The contact-loss flag travels into every row: the light beam of
+    test_damping_fit.test_contact_loss_is_recorded_in_the_fit (10 m, 1.5 t/m) loses contact
+    (min F/P = -0.129 here: one mode, the ERRI rule of the curve; -0.169 with the default
+    modes of fit-damping), the 15 t/m family bridge does not (min F/P > 0); the CSV has the
+    new columns after all the old ones."""
+    light = {
+        "name": "light 10 m",
+        "span_m": 10.0,
+        "EI_Nm2": 3.8e8,
+        "mass_kg_per_m": 1500.0,
+        "damping_percent": 1.0,
+        "f1_hz": float(np.pi / 2 / 10.0**2 * np.sqrt(3.8e8 / 1500.0)),
+    }
+    fam = [light] + bridge_family([10.0], 1, (15e3,))
+    v = np.arange(150, 351, 25.0) / 3.6
+    with pytest.warns(ContactLossWarning):
+        res = damping_curve(fam, speeds=v, executor="serial", progress=False)
+    r_light, r_heavy = res.rows
+    assert r_light["contact_loss"] is True and "loss of wheel-rail contact" in r_light["message"]
+    assert r_light["n_modes"] == 1 and r_light["delta_zeta_percent"] is not None
+    assert r_light["min_contact_ratio"] == pytest.approx(-0.1287, abs=1e-3)
+    assert r_light["min_contact_ratio"] == min(
+        e["min_contact_ratio"] for e in r_light["contact_loss_events"]
+    )
+    assert r_heavy["contact_loss"] is False and r_heavy["min_contact_ratio"] > 0
+    assert r_heavy["contact_loss_events"] == []
+    res.write(tmp_path / "c.csv")
+    header = (tmp_path / "c.csv").read_text().splitlines()[0].split(",")
+    assert header[:-2] == [f for f in FIELDS if f not in ("contact_loss", "min_contact_ratio")]
+    assert header[-2:] == ["contact_loss", "min_contact_ratio"]
+
+
+def test_mf_and_bad_inputs_are_refused_before_any_work(tmp_path):
+    """model MF (not an interaction model), an unknown criterion or train: one-line errors
+    raised at once, not an "error:" message recorded in every row."""
+    from modal_tbi.errors import InvalidModelError
+
+    fam = bridge_family([12.0], 1, (15e3,))
+    ck = tmp_path / "c.jsonl"
+    for kw, phrase in [
+        ({"model": "MF"}, "not an interaction model"),
+        ({"criterion": "best"}, "criterion='best'"),
+        ({"trains": ("ICE3x",)}, "ICE3x"),
+    ]:
+        with pytest.raises(InvalidModelError, match=phrase):
+            damping_curve(fam, speeds=V, executor="serial", checkpoint=ck, progress=False, **kw)
+    assert not ck.exists()
+
+
+def _keys(monkeypatch, study, *args, **kwargs):
+    """The checkpoint keys a study gives its tasks (nothing computed)."""
+    import modal_tbi.studies.damping_curve as dc
+    import modal_tbi.studies.span_sweep as ss
+
+    seen = []
+
+    def fake(tasks, func, **kw):
+        seen.extend(t["key"] for t in tasks)
+        return [{"key": t["key"], "span_m": 10.0} for t in tasks]
+
+    monkeypatch.setattr(dc, "run_tasks", fake)
+    monkeypatch.setattr(ss, "run_tasks", fake)
+    study(*args, **kwargs)
+    return seen
+
+
+def test_checkpoint_keys_cover_every_input(monkeypatch, tmp_path):
+    """Every input that changes a row changes its checkpoint key (the old key
+    name|train|model|criterion|first:last:count missed the damping, the inner speeds, the mode
+    rule and the train's data): bridge type, an inner speed, n_modes, model, criterion, the
+    contents of a train file under the same path; span sweeps alike.  Same inputs, same keys."""
+    from modal_tbi.trains import load_train
+    from modal_tbi.trains.io import write_train_toml
+
+    fam = bridge_family([10.0], 1, (15e3,))
+    base = dict(speeds=V, executor="serial")
+    ref = _keys(monkeypatch, damping_curve, fam, **base)
+    assert len(ref) == 1 and len(ref[0]) == 64
+    assert _keys(monkeypatch, damping_curve, fam, **base) == ref
+    v2 = V.copy()
+    v2[5] += 0.1
+    for args, kw in [
+        ((bridge_family([10.0], 1, (15e3,), "steel"),), base),
+        ((fam,), {**base, "speeds": v2}),
+        ((fam,), {**base, "n_modes": 2}),
+        ((fam,), {**base, "model": "RB2"}),
+        ((fam,), {**base, "criterion": "envelope"}),
+    ]:
+        assert _keys(monkeypatch, damping_curve, *args, **kw) != ref, kw
+    train = tmp_path / "t.toml"
+    write_train_toml(load_train("ICE2"), train)
+    k1 = _keys(monkeypatch, damping_curve, fam, trains=(str(train),), **base)
+    train.write_text(train.read_text().replace("196.0", "197.0", 1))
+    assert _keys(monkeypatch, damping_curve, fam, trains=(str(train),), **base) != k1
+    s1 = _keys(monkeypatch, span_sweep, [10.0], speeds=V)
+    assert _keys(monkeypatch, span_sweep, [10.0], speeds=V) == s1
+    for kw in [{"bridge_type": "steel"}, {"models": ("MF",)}, {"mass_per_length": 1e4}]:
+        assert _keys(monkeypatch, span_sweep, [10.0], speeds=V, **kw) != s1, kw
+    assert _keys(monkeypatch, span_sweep, [10.0], speeds=v2) != s1

@@ -106,3 +106,48 @@ def test_fit_damping_cli_json(capsys):
     )
     assert rc == 0 and "per_resonance" in json.loads(capsys.readouterr().out)
     assert main(["fit-damping", "erri-d214-10m", "ICE2", "--criterion", "best"]) == 2
+
+
+V_CONTACT = np.arange(150, 351, 25.0) / 3.6
+
+
+def test_contact_loss_is_recorded_in_the_fit():
+    """A light, flexible 10 m beam (1.5 t/m, f1 = 7.9 Hz) under ICE 2 with SIM loses wheel-rail
+    contact (F/P < 0) at 5 of the 9 speeds (225-350 km/h; min F/P = -0.169 at 350 km/h): the fit
+    still returns a dzeta, but its message, ``contact_loss`` and the events say it is invalid,
+    in the object and in ``to_dict()`` (what ``fit-damping --json`` prints)."""
+    b = mt.SimplySupportedBeam(10.0, 3.8e8, 1500.0, 0.01)
+    with pytest.warns(mt.errors.ContactLossWarning):
+        f = fit_additional_damping(b, "ICE2", "SIM", speeds=V_CONTACT)
+    doc = f.to_dict()
+    assert f.contact_loss is True and doc["contact_loss"] is True
+    assert "loss of wheel-rail contact" in doc["message"] and doc["message"] != "ok"
+    assert "5 speed(s) (225 to 350 km/h" in doc["message"]
+    speeds = [e["speed_kmh"] for e in doc["contact_loss_events"]]
+    assert speeds == pytest.approx([225.0, 250.0, 300.0, 325.0, 350.0])
+    assert doc["min_contact_ratio"] == pytest.approx(-0.169, abs=2e-3)
+    assert doc["min_contact_ratio"] == min(
+        e["min_contact_ratio"] for e in doc["contact_loss_events"]
+    )
+    json.dumps(doc, allow_nan=False)  # the JSON document stays valid
+
+
+def test_contact_flag_is_none_when_the_envelope_is_given():
+    """With a precomputed TBI envelope contact was not checked: None, not False."""
+    b = mt.load_bridge("erri-d214-10m")
+    env = mt.sweep(b, "ICE2", V, zeta_add=0.004).envelope()
+    f = fit_additional_damping(b, "ICE2", speeds=V, tbi_envelope=env)
+    assert f.contact_loss is None and f.to_dict()["contact_loss"] is None and f.message == "ok"
+
+
+@pytest.mark.parametrize("model", ["MF", "mf"])
+def test_mf_is_not_an_interaction_model(model, capsys):
+    """MF is the model being calibrated: asking to fit it against itself is a one-line error
+    (API and CLI exit 2) before any sweep."""
+    with pytest.raises(mt.errors.InvalidModelError) as ei:
+        fit_additional_damping("erri-d214-10m", "ICE2", model, speeds=V)
+    msg = str(ei.value)
+    assert "\n" not in msg and msg.startswith(f"model={model!r}") and "SIM" in msg
+    assert "not an interaction model" in msg
+    rc = main(["fit-damping", "erri-d214-10m", "ICE2", "--model", model, "--speeds", "295:320:5"])
+    assert rc == 2 and "not an interaction model" in capsys.readouterr().err
