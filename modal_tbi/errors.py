@@ -39,6 +39,20 @@ class ContactLossWarning(UserWarning):
     """A wheel-deck contact force became tensile: the no-loss-of-contact model is invalid there."""
 
 
+class AccuracyWarning(UserWarning):
+    """A setting below what is known to be accurate (fewer modes than the EN 1991-2 rule asks,
+    a coarser fixed step than verified): the result may be noticeably off."""
+
+
+class PlausibilityWarning(UserWarning):
+    """An input far outside the usual range (bridge frequency, static deflection, axle load,
+    speed): most likely a unit mistake; the analysis runs as asked."""
+
+
+class SpeedRangeEdgeWarning(UserWarning):
+    """The maximum of a sweep sits at its first or last speed: widen the speed range."""
+
+
 def bad_value(parameter: str, value: object, fix: str) -> InvalidModelError:
     """Build the standard one-line message ``parameter=value is invalid: fix``."""
     if hasattr(value, "item") and getattr(value, "ndim", None) == 0:

@@ -51,8 +51,11 @@ def test_no_debug_prints_or_env_switches_in_the_library():
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.Call) and getattr(node.func, "id", None) == "print":
                 offenders.append(f"{rel}:{node.lineno} print")
+            # the resource limits may be raised from the environment (named in every limit
+            # message, documented in the README); no other module reads it
             if isinstance(node, ast.Attribute) and node.attr == "environ":
-                offenders.append(f"{rel}:{node.lineno} os.environ")
+                if rel.name != "_limits.py":
+                    offenders.append(f"{rel}:{node.lineno} os.environ")
     assert not offenders, offenders
 
 

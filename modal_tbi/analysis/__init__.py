@@ -9,7 +9,8 @@ Load models: ``"MF"`` (moving forces, exact closed form) and the interaction mod
 ``"QC"``, ``"SIM"``, ``"RB1"``, ``"RB2"`` (see `modal_tbi.solvers.load_models`).
 """
 
-from ..errors import ContactLossWarning
+from .._limits import Limits
+from ..errors import AccuracyWarning, ContactLossWarning, PlausibilityWarning, SpeedRangeEdgeWarning
 from ..solvers.load_models import MODELS
 from .setup import DECK_POINTS, TBI_METHODS, Setup, setup
 from .simulate import simulate
@@ -20,7 +21,11 @@ __all__ = [
     "DECK_POINTS",
     "MODELS",
     "TBI_METHODS",
+    "AccuracyWarning",
     "ContactLossWarning",
+    "Limits",
+    "PlausibilityWarning",
+    "SpeedRangeEdgeWarning",
     "Setup",
     "parse_range",
     "parse_speeds",

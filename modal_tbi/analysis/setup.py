@@ -15,15 +15,17 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .. import _limits
 from .._validate import at_least, fraction
 from .._version import __version__
 from ..bridges import Bridge, load_bridge
-from ..errors import ContactLossWarning, bad_value
+from ..bridges.beams import en_mode_rule, plausibility
+from ..errors import AccuracyWarning, ContactLossWarning, PlausibilityWarning, bad_value
 from ..modes import ModeSet
 from ..results import RunInfo
 from ..solvers.peaks import PeakResult
 from ..trains import Train, TrainSet, load_train
-from ..units import KMH_PER_MS
+from ..units import KMH_PER_MS, KN, G
 
 FloatArray = NDArray[np.float64]
 
@@ -31,6 +33,15 @@ FloatArray = NDArray[np.float64]
 TBI_METHODS = ("fixed-step", "ivp")
 #: points of the output grid along the deck for ``deck_max=True``
 DECK_POINTS = 51
+#: the coarsest fixed step known to be accurate [steps per period of the highest frequency]:
+#: tests/verification/test_tbi.py measured the peak acceleration within 1.1e-3 of solve_ivp at
+#: 5 steps per period and 2.4e-4 at 10 (second order); with 6 modes on the ERRI 10 m beam a
+#: peak moves by 1.2 % at 2 steps and 0.5 % at 3 (tests/unit/test_warnings.py)
+MIN_ACCURATE_STEPS = 5.0
+#: plausibility bounds: speeds above this are most likely km/h given as m/s [m/s]
+MAX_PLAUSIBLE_SPEED = 150.0
+#: axle loads above this are most likely N given where kN were meant (40 t) [N]
+MAX_PLAUSIBLE_AXLE_LOAD = 40e3 * G
 
 
 @dataclass(frozen=True)
@@ -91,10 +102,11 @@ def setup(
     points: ArrayLike | None,
     deck_max: bool,
     deck_points: int = DECK_POINTS,
+    limits: _limits.Limits | None = None,
 ) -> Setup:
     """Load the bridge, compute its modes and the output points (see `simulate`)."""
     br = load_bridge(bridge)
-    ms = br.modes(n_modes=n_modes, fmax=fmax)
+    ms = br.modes(n_modes=n_modes, fmax=fmax, limits=limits)
     za = fraction("zeta_add", zeta_add, "0.005 for 0.5 %", "0.005 = 0.5 %")
     x = _output_points(br.span, points, deck_max, deck_points)
     return Setup(bridge=br, modes=ms, zeta=ms.damping_ratio + za, x_obs=x, phi_obs=ms.phi(x).T)
@@ -154,3 +166,71 @@ def contact_loss(
     )
     warnings.warn(msg, ContactLossWarning, stacklevel=3)
     return False, msg, events
+
+
+def record_warning(records: list[dict], category: type[Warning], message: str) -> None:
+    """Warn `message` (to the caller of the public analysis) and record it for `RunInfo.extra`
+    (``{"category": class name, "message": text}``)."""
+    warnings.warn(message, category, stacklevel=4)
+    records.append({"category": category.__name__, "message": message})
+
+
+def input_warnings(
+    s: Setup,
+    trains: Sequence[Train],
+    v: FloatArray,
+    *,
+    n_modes: int | None,
+    fmax: float | None,
+    fixed_steps: float | None,
+) -> list[dict]:
+    """Warn (and return the records of) settings below known accuracy and implausible inputs.
+
+    - `AccuracyWarning`: fewer modes than the EN 1991-2 rule max(30 Hz, 1.5 f1, f3) asks
+      (only when `n_modes` or `fmax` is given); a fixed step (`fixed_steps` steps per period,
+      None: no fixed-step solver) coarser than `MIN_ACCURATE_STEPS`;
+    - `PlausibilityWarning`: the bridge checks of `bridges.beams.plausibility` (f1 band,
+      static deflection), an axle load above 40 t, a speed above 150 m/s.
+    """
+    records: list[dict] = []
+    if n_modes is not None or fmax is not None:
+        n_en, cutoff = en_mode_rule(s.bridge)
+        if s.modes.n_modes < n_en:
+            asked = f"n_modes={n_modes!r}" if n_modes is not None else f"fmax={fmax!r}"
+            record_warning(
+                records,
+                AccuracyWarning,
+                f"{asked} gives {s.modes.n_modes} mode(s), fewer than the {n_en} of the "
+                f"EN 1991-2 rule (f <= max(30 Hz, 1.5 f1, f3) = {cutoff:.4g} Hz): the peaks may "
+                "be underestimated; use the default mode set or more modes",
+            )
+    if fixed_steps is not None and float(fixed_steps) < MIN_ACCURATE_STEPS:
+        record_warning(
+            records,
+            AccuracyWarning,
+            f"steps_per_period={fixed_steps!r} is below {MIN_ACCURATE_STEPS:g}, the coarsest "
+            "step verified accurate (peak acceleration within 0.11 % of the solve_ivp reference "
+            "at 5, 0.02 % at 10; 1.2 % off at 2 with 6 modes): use the default 10",
+        )
+    for message in plausibility(s.bridge, s.modes):
+        record_warning(records, PlausibilityWarning, message)
+    for tr in trains:
+        p = float(np.max(tr.axle_loads))
+        if p > MAX_PLAUSIBLE_AXLE_LOAD:
+            record_warning(
+                records,
+                PlausibilityWarning,
+                f"train {tr.name}: axle load {p / KN:.4g} kN ({p / (1e3 * G):.3g} t) is above "
+                f"{MAX_PLAUSIBLE_AXLE_LOAD / (1e3 * G):g} t: axle loads are in N in the API and "
+                "in kN in the data files; check the units",
+            )
+    fast = float(np.max(v))
+    if fast > MAX_PLAUSIBLE_SPEED:
+        record_warning(
+            records,
+            PlausibilityWarning,
+            f"speed={fast:.4g} m/s ({fast * KMH_PER_MS:.4g} km/h) is above "
+            f"{MAX_PLAUSIBLE_SPEED:g} m/s: speeds are in m/s in the API; pass "
+            "speed_kmh * modal_tbi.units.KMH",
+        )
+    return records

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .. import _limits
 from ..bridges import Bridge
 from ..errors import bad_value
 from ..results import Peak, RunInfo, TimeResponse
@@ -21,6 +22,7 @@ from .setup import (
     check_speeds,
     check_steps,
     contact_loss,
+    input_warnings,
     run_info,
     setup,
 )
@@ -47,6 +49,7 @@ def simulate(
     sim_wheel_mass: bool = True,
     steps_per_period: float = 10.0,
     ivp_samples_per_period: float = 60.0,
+    limits: _limits.Limits | None = None,
 ) -> TimeResponse:
     """Deck response to one passage of `train` at `speed`.
 
@@ -85,21 +88,30 @@ def simulate(
     ivp_samples_per_period : float
         ``method="ivp"``: output samples per period of the highest frequency (the peak is
         refined by a parabola through the best samples).
+    limits : Limits, optional
+        Resource limits (see `sweep`).
 
     Returns
     -------
     TimeResponse
+        Warnings (`AccuracyWarning`, `PlausibilityWarning`) are also recorded in
+        ``info.extra["warnings"]``.
     """
     lm = get_load_model(model)
     check_method(method)
     check_steps(steps_per_period)
-    s = setup(bridge, n_modes, fmax, zeta_add, points, deck_max)
+    limits = _limits.resolve(limits)
+    s = setup(bridge, n_modes, fmax, zeta_add, points, deck_max, limits=limits)
     tr = load_train(train)
     if isinstance(tr, TrainSet):
         raise bad_value(
             "train", tr.name, "simulate takes one train: pick one of " + ", ".join(tr.names)
         )
     v = check_speeds([speed])
+    fixed = lm.interaction and method == "fixed-step"
+    records = input_warnings(
+        s, [tr], v, n_modes=n_modes, fmax=fmax, fixed_steps=steps_per_period if fixed else None
+    )
     if lm.interaction:
         return _simulate_tbi(
             s,
@@ -112,8 +124,10 @@ def simulate(
             sim_wheel_mass,
             steps_per_period,
             ivp_samples_per_period,
+            limits,
+            records,
         )
-    return _simulate_mf(s, tr, v, zeta_add, dt, t_end)
+    return _simulate_mf(s, tr, v, zeta_add, dt, t_end, records)
 
 
 def _check_dt(dt: float | None, f_hi: float) -> float:
@@ -139,7 +153,13 @@ def _point_peaks(value: FloatArray, time: FloatArray, x_obs: FloatArray) -> tupl
 
 
 def _simulate_mf(
-    s: Setup, tr: Train, v: FloatArray, zeta_add: float, dt: float | None, t_end: float | None
+    s: Setup,
+    tr: Train,
+    v: FloatArray,
+    zeta_add: float,
+    dt: float | None,
+    t_end: float | None,
+    records: list[dict],
 ) -> TimeResponse:
     """Moving forces: exact closed-form history sampled at `dt`, peaks on the exact solution."""
     sol = solve_modal(s.modes, tr.axle_positions, tr.axle_loads, v, s.zeta)
@@ -165,7 +185,7 @@ def _simulate_mf(
         acceleration=s.phi_obs @ qdd,
         peak_displacement_obs=_point_peaks(pk.displacement, pk.displacement_time, s.x_obs),
         peak_acceleration_obs=_point_peaks(pk.acceleration, pk.acceleration_time, s.x_obs),
-        info=run_info(s, zeta_add, dt=dt, t_pass=t_pass),
+        info=run_info(s, zeta_add, dt=dt, t_pass=t_pass, warnings=records),
     )
 
 
@@ -180,13 +200,17 @@ def _simulate_tbi(
     sim_wheel_mass: bool,
     steps_per_period: float,
     ivp_spp: float = 60.0,
+    limits: _limits.Limits | None = None,
+    records: list[dict] | None = None,
 ) -> TimeResponse:
     """Interaction models: the coupled history (fixed-step or ivp) and its peaks."""
     pb = coupled_problem(s, tr, lm, convective, sim_wheel_mass)
     if method == "ivp":
         pk = pb.ivp(float(v[0]), s.phi_obs, samples_per_period=ivp_spp)
     else:
-        pk = pb.fixed_step(v, s.phi_obs, steps_per_period=steps_per_period, record=True)
+        pk = pb.fixed_step(
+            v, s.phi_obs, steps_per_period=steps_per_period, record=True, limits=limits
+        )
     h = pk.history
     ok, msg, events = contact_loss(lm.name, tr.name, v, pk)
     info = run_info(
@@ -198,6 +222,7 @@ def _simulate_tbi(
         convective=convective,
         vehicle_notes=pb.vs.notes,
         contact_loss=events,
+        warnings=[] if records is None else records,
     )
     info = RunInfo(**{**info.to_dict(), "method": method, "success": ok, "message": msg})
     return TimeResponse(

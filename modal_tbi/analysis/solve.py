@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from .. import _limits
 from ..solvers.interaction import CoupledProblem, fixed_step_sweep
 from ..solvers.load_models import LoadModel
 from ..solvers.moving_forces import solve_modal
@@ -40,10 +41,11 @@ def sweep_peaks(
     sim_wheel_mass: bool,
     steps_per_period: float,
     n_workers: int,
+    limits: _limits.Limits | None = None,
 ) -> PeakResult:
     """Peaks of `train` at the speeds `v` [m/s] under load model `lm`."""
     if not lm.interaction:
         sol = solve_modal(s.modes, train.axle_positions, train.axle_loads, v, s.zeta)
         return PeakResult.from_search(peaks(sol, s.phi_obs, samples_per_period=samples_per_period))
     pb = coupled_problem(s, train, lm, convective, sim_wheel_mass)
-    return fixed_step_sweep(pb, v, s.phi_obs, steps_per_period, n_workers)
+    return fixed_step_sweep(pb, v, s.phi_obs, steps_per_period, n_workers, limits=limits)

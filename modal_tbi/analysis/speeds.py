@@ -10,11 +10,33 @@ import math
 
 import numpy as np
 
+from .. import _limits
 from ..codes.erri_d214 import SPEED_BAND_KMH
 from ..errors import bad_value
 from ..units import KMH
 
 __all__ = ["SPEED_BAND_KMH", "parse_range", "parse_speeds"]
+
+#: bytes per value of a parsed range (the array, its index and the scaled copy)
+_BYTES_PER_VALUE = 24.0
+
+
+def _range_size(text: str, flag: str, a: float, b: float, st: float, example: str) -> int:
+    """Number of values of ``a:b:st`` (inclusive), refused beyond the resource limits."""
+    count = (b - a) / st + 1e-9
+    if not math.isfinite(count):
+        raise bad_value(
+            flag, text, f"the range has too many values: use a larger STEP, e.g. {example}"
+        )
+    n = int(math.floor(count)) + 1
+    _limits.check(
+        flag,
+        text,
+        memory_bytes=_BYTES_PER_VALUE * n,
+        evaluations=float(n),
+        fix=f"{n:.3g} values is too many, use a larger STEP, e.g. {example}",
+    )
+    return n
 
 
 def parse_speeds(text: str) -> np.ndarray:
@@ -32,7 +54,7 @@ def parse_speeds(text: str) -> np.ndarray:
             raise bad_value("--speeds", text, "STEP must be positive, e.g. 150:350:1")
         if b < a:
             raise bad_value("--speeds", text, "the range is empty: STOP must be >= START")
-        n = int(math.floor((b - a) / st + 1e-9)) + 1
+        n = _range_size(text, "--speeds", a, b, st, "150:350:1")
         v = a + st * np.arange(n)
     else:
         v = np.array(parts)
@@ -40,6 +62,8 @@ def parse_speeds(text: str) -> np.ndarray:
         raise bad_value("--speeds", text, "the speed range is empty")
     if np.any(v <= 0):
         raise bad_value("--speeds", text, "speeds must be positive km/h")
+    if np.any(~np.isfinite(v)):
+        raise bad_value("--speeds", text, "speeds must be finite numbers in km/h, e.g. 150,200")
     return v * KMH
 
 
@@ -53,5 +77,7 @@ def parse_range(text: str, flag: str) -> np.ndarray:
         return np.array(parts)
     if len(parts) != 3 or not parts[2] > 0 or parts[1] < parts[0]:
         raise bad_value(flag, text, "write START:STOP:STEP with STEP > 0 and STOP >= START")
+    if not all(math.isfinite(p) for p in parts):
+        raise bad_value(flag, text, "write START:STOP:STEP with finite numbers, e.g. 5:30:1")
     a, b, st = parts
-    return a + st * np.arange(int(math.floor((b - a) / st + 1e-9)) + 1)
+    return a + st * np.arange(_range_size(text, flag, a, b, st, "5:30:1"))

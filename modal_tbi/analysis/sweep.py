@@ -11,14 +11,28 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .. import _limits
 from ..bridges import Bridge
-from ..errors import ContactLossWarning, bad_value
+from ..errors import ContactLossWarning, SpeedRangeEdgeWarning, bad_value
 from ..results import ModelSweep, RunInfo, SweepResult
+from ..solvers.interaction.fixed_step import fixed_step_resources
 from ..solvers.load_models import LoadModel, get_load_model
+from ..solvers.moving_forces import mf_resources
 from ..solvers.peaks import PeakResult
 from ..trains import Train, TrainSet
-from .setup import check_speeds, check_steps, contact_loss, run_info, setup, train_list
-from .solve import sweep_peaks
+from ..units import KMH_PER_MS
+from .setup import (
+    Setup,
+    check_speeds,
+    check_steps,
+    contact_loss,
+    input_warnings,
+    record_warning,
+    run_info,
+    setup,
+    train_list,
+)
+from .solve import coupled_problem, sweep_peaks
 
 
 def sweep(
@@ -37,6 +51,7 @@ def sweep(
     convective: bool = True,
     sim_wheel_mass: bool = True,
     steps_per_period: float = 10.0,
+    limits: _limits.Limits | None = None,
 ) -> SweepResult:
     """Peak deck acceleration and displacement per speed (and per train for a set).
 
@@ -58,27 +73,46 @@ def sweep(
         Threads over trains (default: up to the number of CPUs, at most 4).
     convective, sim_wheel_mass, steps_per_period
         Interaction models, as in `simulate` (the fixed-step path is used for sweeps).
+    limits : Limits, optional
+        Resource limits (default: `modal_tbi._limits`, or the environment variables
+        ``MODAL_TBI_MAX_MEMORY_GIB`` / ``MODAL_TBI_MAX_EVALUATIONS``): a sweep estimated to
+        need more memory or work is refused before it starts.
 
     Returns
     -------
     SweepResult
+        Warnings (`AccuracyWarning`, `PlausibilityWarning`, `SpeedRangeEdgeWarning`) are
+        also recorded in ``info.extra["warnings"]``.
     """
     lms = [get_load_model(m) for m in models]
     if not lms:
         raise bad_value("models", list(models), "give at least one model, e.g. MF")
-    s = setup(bridge, n_modes, fmax, zeta_add, points, deck_max)
+    limits = _limits.resolve(limits)
+    s = setup(bridge, n_modes, fmax, zeta_add, points, deck_max, limits=limits)
     name, trains = train_list(train)
     v = check_speeds(speeds)
     check_steps(steps_per_period)
     if samples_per_period < 4:
         raise bad_value("samples_per_period", samples_per_period, "use at least 4")
     n_workers = workers or min(4, os.cpu_count() or 1)
+    _check_resources(
+        s, lms, trains, v, n_workers, steps_per_period, limits, (convective, sim_wheel_mass)
+    )
+    records = input_warnings(
+        s,
+        trains,
+        v,
+        n_modes=n_modes,
+        fmax=fmax,
+        fixed_steps=steps_per_period if any(lm.interaction for lm in lms) else None,
+    )
     options = dict(
         samples_per_period=samples_per_period,
         convective=convective,
         sim_wheel_mass=sim_wheel_mass,
         steps_per_period=steps_per_period,
         n_workers=n_workers,
+        limits=limits,
     )
 
     def one(job: tuple[LoadModel, Train]) -> tuple[PeakResult, list]:
@@ -104,12 +138,14 @@ def sweep(
         results[lm.name], message = _model_sweep(lm, part)
         if message:
             messages.append(message)
+    _edge_warnings(records, results, v)
     info = run_info(
         s,
         zeta_add,
         samples_per_period=samples_per_period,
         steps_per_period=steps_per_period,
         convective=convective,
+        warnings=records,
     )
     if messages:
         info = RunInfo(**{**info.to_dict(), "success": False, "message": "; ".join(messages)})
@@ -146,3 +182,82 @@ def _model_sweep(lm: LoadModel, part: list[tuple[PeakResult, list]]) -> tuple[Mo
     )
     message = f"{lm.name}: loss of contact at {len(events)} train/speed case(s)" if events else ""
     return sweep_, message
+
+
+def _check_resources(
+    s: Setup,
+    lms: list[LoadModel],
+    trains: list[Train],
+    v,
+    n_workers: int,
+    steps_per_period: float,
+    limits: _limits.Limits,
+    options_tbi: tuple[bool, bool],
+) -> None:
+    """Refuse the sweep before it starts if its estimated memory or work is beyond `limits`.
+
+    Moving forces run the trains in up to `n_workers` threads (the memory of the largest
+    `n_workers` jobs adds up; `moving_forces.mf_resources`); interaction models one train
+    after the other, each over up to `n_workers` processes (`fixed_step_resources`).  The work
+    of all jobs adds up.
+    """
+    n_obs = s.x_obs.size
+    convective, sim_wheel_mass = options_tbi
+    n_proc = max(1, min(n_workers, v.size // 8))
+    mf_mem, mf_ev, tbi_mem, tbi_ev = [], 0.0, [0.0], 0.0
+    for lm in lms:
+        for tr in trains:
+            if lm.interaction:
+                pb = coupled_problem(s, tr, lm, convective, sim_wheel_mass)
+                mem, ev, n_steps = fixed_step_resources(
+                    pb, v, n_obs, steps_per_period, n_processes=n_proc
+                )
+                tbi_mem.append(mem)
+                tbi_ev += ev
+            else:
+                mem, ev = mf_resources(s.modes, tr.axle_positions.size, v.size, n_obs)
+                mf_mem.append(mem)
+                mf_ev += ev
+    if tbi_ev:
+        _limits.check(
+            "steps_per_period",
+            steps_per_period,
+            memory_bytes=max(tbi_mem),
+            evaluations=tbi_ev,
+            fix=f"{n_steps} steps x {v.size} speeds x {s.modes.n_modes} modes x "
+            f"{len(trains)} train(s) is too much, use fewer steps per period (default 10), "
+            "fewer speeds or fewer modes",
+            limits=limits,
+        )
+    threads = n_workers if (n_workers > 1 and not tbi_ev) else 1
+    memory = max(sum(sorted(mf_mem, reverse=True)[:threads]), max(tbi_mem))
+    largest = max(t.axle_positions.size for t in trains)
+    _limits.check(
+        "n_speeds",
+        v.size,
+        memory_bytes=memory,
+        evaluations=mf_ev + tbi_ev,
+        fix=f"{v.size} speeds x {s.modes.n_modes} modes x {len(trains)} train(s) of up to "
+        f"{largest} axles is too much, use a coarser speed step, fewer speeds per call or "
+        "fewer modes",
+        limits=limits,
+    )
+
+
+def _edge_warnings(records: list[dict], results: dict[str, ModelSweep], v) -> None:
+    """A `SpeedRangeEdgeWarning` for every model whose maximum deck acceleration (over trains
+    and output points) sits at the first or the last speed (more than two speeds)."""
+    if v.size <= 2:
+        return
+    for model, ms in results.items():
+        env = np.max(ms.acceleration, axis=(0, 1))
+        i = int(np.argmax(env))
+        if i in (0, v.size - 1):
+            where = "first" if i == 0 else "last"
+            record_warning(
+                records,
+                SpeedRangeEdgeWarning,
+                f"{model}: the maximum deck acceleration of the sweep is at its {where} speed "
+                f"({v[i] * KMH_PER_MS:.1f} km/h, {env[i]:.3g} m/s^2): the peak may lie outside "
+                "the range; widen the speed range",
+            )

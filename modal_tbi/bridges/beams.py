@@ -20,9 +20,10 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .. import _limits
 from .._generated import simply_supported as _ss
 from .._validate import fraction, positive
-from ..codes.en1991_2 import mode_cutoff_hz
+from ..codes.en1991_2 import first_frequency_limits_hz, mode_cutoff_hz
 from ..errors import InvalidModelError, bad_value
 from ..modes import BeamChain, ModeSet, modes_of_chain
 
@@ -110,12 +111,19 @@ class SimplySupportedBeam:
         w1 = float(_ss.ss_omega(1, self.span, self.EI, self.mass_per_length))
         return int(math.floor(math.sqrt(2 * math.pi * fmax / w1) * (1 + 1e-12)))
 
-    def modes(self, n_modes: int | None = None, fmax: float | None = None) -> ModeSet:
+    def modes(
+        self,
+        n_modes: int | None = None,
+        fmax: float | None = None,
+        *,
+        limits: _limits.Limits | None = None,
+    ) -> ModeSet:
         """Modes by count, by cut-off [Hz], or by default the EN 1991-2 rule.
 
         The default includes every mode up to max(30 Hz, 1.5 f1, f3) (EN 1991-2, 6.4.6.5(3)).
+        A count whose estimated memory exceeds `limits` (default `modal_tbi._limits`) is refused.
         """
-        return _cached_modes(self, n_modes, fmax)
+        return _cached_modes(self, n_modes, fmax, _limits.resolve(limits))
 
     def _modes(self, n: int) -> ModeSet:
         k = np.arange(1, n + 1, dtype=float)
@@ -222,9 +230,16 @@ class SpringSupportedBeam:
         """Number of modes with f < fmax [Hz] (Wittrick–Williams count, exact)."""
         return self.chain().count(2 * math.pi * fmax)
 
-    def modes(self, n_modes: int | None = None, fmax: float | None = None) -> ModeSet:
-        """Modes by count, by cut-off [Hz], or by default the EN 1991-2 rule."""
-        return _cached_modes(self, n_modes, fmax)
+    def modes(
+        self,
+        n_modes: int | None = None,
+        fmax: float | None = None,
+        *,
+        limits: _limits.Limits | None = None,
+    ) -> ModeSet:
+        """Modes by count, by cut-off [Hz], or by default the EN 1991-2 rule (see
+        `SimplySupportedBeam.modes`)."""
+        return _cached_modes(self, n_modes, fmax, _limits.resolve(limits))
 
     def _modes(self, n: int) -> ModeSet:
         return modes_of_chain(self.chain(), n, self.damping_ratio, label=self.name)
@@ -233,13 +248,52 @@ class SpringSupportedBeam:
 Bridge = SimplySupportedBeam | SpringSupportedBeam
 
 
+#: bytes per (mode, grid point, segment) of the normalisation of segment-chain modes
+#: (`modes.chain._normalise` evaluates every shape on max(2001, 40 beta L / pi) points;
+#: measured with tracemalloc: 37 MB for 50 modes, 151 MB for 100, 602 MB for 200 on orrvik,
+#: 3 segments; 8.5 MB for 40 modes of one segment)
+_CHAIN_BYTES_PER_POINT_SEGMENT = 130.0
+#: bytes per mode of the closed-form simply supported modes (a dozen float arrays)
+_SS_BYTES_PER_MODE = 100.0
+
+
+def mode_resources(bridge: Bridge, n: int) -> tuple[float, float]:
+    """Estimated (memory [bytes], evaluations) of computing `n` modes of `bridge`.
+
+    Segment chains: the normalisation grid of ``max(2001, 40 n + 1)`` points (beta_n L ~ n pi)
+    times `n` shapes, each point ~130 bytes of temporaries per segment; closed form: 100
+    bytes per mode.
+    """
+    if isinstance(bridge, SimplySupportedBeam):
+        return _SS_BYTES_PER_MODE * n, float(n)
+    n_grid = max(2001.0, 40.0 * n + 1.0)
+    n_seg = bridge.chain().n_seg
+    return _CHAIN_BYTES_PER_POINT_SEGMENT * n_seg * n * n_grid, float(n) * n_grid
+
+
+def _check_mode_count(bridge: Bridge, parameter: str, value: object, n: int, limits) -> None:
+    mem, ev = mode_resources(bridge, n)
+    _limits.check(
+        parameter,
+        value,
+        memory_bytes=mem,
+        evaluations=ev,
+        fix=f"{n} modes is too many, use fewer modes (n_modes or fmax; the EN 1991-2 rule "
+        "is the default)",
+        limits=limits,
+    )
+
+
 @functools.lru_cache(maxsize=256)
-def _cached_modes(bridge: Bridge, n_modes: int | None, fmax: float | None) -> ModeSet:
+def _cached_modes(
+    bridge: Bridge, n_modes: int | None, fmax: float | None, limits: _limits.Limits | None = None
+) -> ModeSet:
     if n_modes is not None and fmax is not None:
         raise InvalidModelError("n_modes and fmax: give one of them, not both")
     if n_modes is not None:
         if isinstance(n_modes, bool) or int(n_modes) != n_modes or n_modes < 1:
             raise bad_value("n_modes", n_modes, "give a whole number >= 1")
+        _check_mode_count(bridge, "n_modes", n_modes, int(n_modes), limits)
         return bridge._modes(int(n_modes))
     first = bridge._modes(3)
     if fmax is None:
@@ -254,4 +308,55 @@ def _cached_modes(bridge: Bridge, n_modes: int | None, fmax: float | None) -> Mo
                 "raise the cut-off or give n_modes",
             )
     n = bridge.frequencies_below(cutoff * (1 + 1e-12))
+    if n > 3:
+        _check_mode_count(bridge, "fmax", cutoff, n, limits)
     return first.subset(n) if n <= 3 else bridge._modes(n)
+
+
+def en_mode_rule(bridge: Bridge) -> tuple[int, float]:
+    """(number of modes, cut-off [Hz]) of the EN 1991-2 rule max(30 Hz, 1.5 f1, f3)."""
+    first = _cached_modes(bridge, 3, None)
+    cutoff = float(mode_cutoff_hz(first.f))
+    return bridge.frequencies_below(cutoff * (1 + 1e-12)), cutoff
+
+
+#: single force of the static-deflection plausibility check [N] and the deflection bound
+#: (span / `PLAUSIBLE_DEFLECTION_RATIO`)
+PLAUSIBILITY_FORCE = 200e3
+PLAUSIBLE_DEFLECTION_RATIO = 100.0
+#: f1 is implausible below `F1_LOW_FACTOR` x the EN 1991-2 lower limit or above
+#: `F1_HIGH_FACTOR` x the upper limit (Fig. 6.10, spans 4 to 100 m)
+F1_LOW_FACTOR = 0.5
+F1_HIGH_FACTOR = 2.0
+
+
+def plausibility(bridge: Bridge, ms: ModeSet) -> list[str]:
+    """Messages for a bridge that is most likely given in wrong units (empty: plausible).
+
+    - f1 below half the EN 1991-2 lower limit or above twice the upper limit for its span
+      (Fig. 6.10; checked for 4 m <= L <= 100 m only);
+    - a static midspan deflection under a single 200 kN force at midspan above span/100, from
+      the modes `ms` (sum of P phi_n(L/2)^2 / (M_n omega_n^2): a lower bound of the static
+      deflection, within 1.5 % of it for a simply supported beam with one mode).
+    """
+    out = []
+    L = bridge.span
+    f1 = float(ms.f[0])
+    if 4.0 <= L <= 100.0:
+        lo, up = first_frequency_limits_hz(L)
+        if f1 < F1_LOW_FACTOR * lo or f1 > F1_HIGH_FACTOR * up:
+            out.append(
+                f"bridge {bridge.name or '(unnamed)'}: f1 = {f1:.3g} Hz is far outside the "
+                f"EN 1991-2 band {lo:.3g}-{up:.3g} Hz for a {L:g} m span (Fig. 6.10): check the "
+                "units of EI (N m^2) and of the mass (kg/m)"
+            )
+    phi_mid = ms.phi([0.5 * L])[:, 0]
+    w = PLAUSIBILITY_FORCE * float(np.sum(phi_mid**2 / (ms.modal_mass * ms.omega**2)))
+    if w > L / PLAUSIBLE_DEFLECTION_RATIO:
+        out.append(
+            f"bridge {bridge.name or '(unnamed)'}: a single {PLAUSIBILITY_FORCE / 1e3:g} kN "
+            f"force at midspan deflects it {w * 1e3:.3g} mm, more than span/"
+            f"{PLAUSIBLE_DEFLECTION_RATIO:g} = {L / PLAUSIBLE_DEFLECTION_RATIO * 1e3:.3g} mm: "
+            "check the units of EI (N m^2, not kN m^2)"
+        )
+    return out

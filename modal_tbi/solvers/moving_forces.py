@@ -304,6 +304,38 @@ def solve_modal(
     return ModalSolution(speeds=v, events=ev, s=s, mu=mu, A=A, B=Bs, term_seg=terms.seg)
 
 
+#: bytes per (event, speed, mode): A (complex 16), |A| (8), the bound sum (8) and the
+#: homogeneous bound (8); and per particular term: B (complex 16), |B|, |B| |mu|^p, growth (8 each)
+_BYTES_PER_EVENT_MODE = 32.0
+_BYTES_PER_EVENT_TERM = 40.0
+#: bytes per (event, speed, output point): the interval bounds of two orders and the
+#: midpoint samples of the coarse lower bound (chunks and their concatenation)
+_BYTES_PER_EVENT_POINT = 48.0
+
+
+def mf_resources(
+    modes: ModeShapes, n_axles: int, n_speeds: int, n_obs: int = 1
+) -> tuple[float, float]:
+    """Estimated (memory [bytes], evaluations) of `solve_modal` and of the peak search's
+    bounds for one train of `n_axles` axles at `n_speeds` speeds, `n_obs` output points.
+
+    The arrays A (n_ev, n_v, n_m), B (n_ev, n_v, n_m, n_k) and their moduli, with
+    ``n_ev = n_axles x n_nodes`` events and n_k particular terms; the bounds and midpoint
+    samples (n_v, n_ev, n_obs).  Evaluations: ``3 n_ev n_v n_m (1 + n_k)`` (amplitudes,
+    bounds, midpoints).  The dense samples of the peak search are not included: their number
+    depends on the response and is bounded by `MAX_SAMPLES`.
+    """
+    n_ev = float(n_axles) * modes.nodes.size
+    n_m = float(modes.n_modes)
+    n_k = float(_active_terms(modes).seg.size)
+    cells = n_ev * float(n_speeds)
+    memory = cells * (
+        n_m * (_BYTES_PER_EVENT_MODE + _BYTES_PER_EVENT_TERM * n_k)
+        + _BYTES_PER_EVENT_POINT * float(n_obs)
+    )
+    return memory, 3.0 * cells * n_m * (1.0 + n_k)
+
+
 def _chunks(total: int, n_m: int, budget: int = 50000):
     """Slices of a flat sample list so that one chunk holds about `budget` mode-samples."""
     step = max(1024, budget // max(n_m, 1))

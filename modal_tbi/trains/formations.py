@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import _limits
 from .._validate import check_int
 from ..errors import DataFileError, bad_value
 from ..units import KN
@@ -255,7 +256,20 @@ def yang_wu_vehicle() -> Train:
 # --------------------------------------------------------------------------------------------
 
 
-def regular_train(n_axles: int, spacing: float, load: float, name: str | None = None) -> Train:
+#: memory [bytes] and work [evaluations] of one axle of a train being built (its vehicle,
+#: group and arrays: measured 0.57 MB and 0.09 s for 1000 axles)
+AXLE_BYTES = 600.0
+AXLE_EVALUATIONS = 100.0
+
+
+def regular_train(
+    n_axles: int,
+    spacing: float,
+    load: float,
+    name: str | None = None,
+    *,
+    limits: _limits.Limits | None = None,
+) -> Train:
     """A train of equal, equally spaced axles.
 
     Parameters
@@ -268,6 +282,8 @@ def regular_train(n_axles: int, spacing: float, load: float, name: str | None = 
         Axle load [N], > 0.
     name : str or None
         Name; default ``"regular:N,d,P"`` with P in kN.
+    limits : modal_tbi.Limits, optional
+        Resource limits (default `modal_tbi._limits`): a train too large to build is refused.
 
     Returns
     -------
@@ -275,6 +291,14 @@ def regular_train(n_axles: int, spacing: float, load: float, name: str | None = 
         Axles at ``0, d, 2d, ...``; one vehicle ``"axle"`` per axle, no vehicle data.
     """
     n = check_int(n_axles, "n_axles", 1, None, "give a whole number of axles >= 1")
+    _limits.check(
+        "n_axles",
+        n,
+        memory_bytes=AXLE_BYTES * n,
+        evaluations=AXLE_EVALUATIONS * n,
+        fix="give fewer axles",
+        limits=limits,
+    )
     for parameter, value, unit in (("spacing", spacing, "m"), ("load", load, "N")):
         if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
             raise bad_value(parameter, value, f"give a positive number in {unit}")

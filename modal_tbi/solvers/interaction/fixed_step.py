@@ -15,9 +15,10 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from ... import _limits
 from ...errors import SolverError
 from ...modes import ModeShapes
-from ..moving_forces import solve_modal
+from ..moving_forces import _active_terms, mf_resources, solve_modal
 from ..peaks import PeakResult
 from ._tracking import ContactTracker, HistoryRecorder, PeakTracker, free_vibration_tail
 
@@ -127,6 +128,97 @@ def _train_position_step(
     n_steps = int(math.ceil(s_end / ds))
     ds = s_end / n_steps
     return ds, n_steps, s_end
+
+
+#: bytes per (step, axle) of `_wheels_on_span` (positions 8, on-span mask and its two
+#: comparisons 3) and per (wheel on the span at a step): indices 16, positions 16, and per mode
+#: the three stored shapes (24) and the transient temporaries of their evaluation (~400)
+_BYTES_PER_STEP_AXLE = 11.0
+_BYTES_PER_ROW = 32.0
+_BYTES_PER_ROW_MODE = 424.0
+#: bytes per (speed, wheel on the span, mode) of the arrays of one step (`_wheel_motion`,
+#: `_wheel_coupling`: du, dud, dudd, dF and their products, ~12 arrays)
+_BYTES_PER_SPEED_WHEEL_MODE = 96.0
+#: samples of one batch of the moving-force states (`_MFStates`) and bytes per (sample, mode)
+#: (the cached q, q', q'' and the homogeneous part of `ModalSolution.evaluate`) and per
+#: (sample, mode, term) of its evaluation (mu, B, their powers and products; measured 56 MB for
+#: 64 speeds of a 3-car ICE 2 on the ERRI 10 m beam, 362 MB for 201 speeds of ICE 2 on orrvik)
+_MF_BATCH = 200_000
+_BYTES_PER_SAMPLE_MODE = 96.0
+_BYTES_PER_SAMPLE_TERM = 40.0
+#: a step's fixed (Python) cost in evaluations: measured ~1 ms per step, ~1 us per
+#: speed x mode update
+STEP_EVALUATIONS = 1000.0
+
+
+def fixed_step_resources(
+    pb: CoupledProblem,
+    v: FloatArray,
+    n_obs: int,
+    steps_per_period: float,
+    *,
+    record: bool = False,
+    n_processes: int = 1,
+    v_ref: float | None = None,
+) -> tuple[float, float, int]:
+    """Estimated (memory [bytes], evaluations, steps) of `fixed_step` over the speeds `v`,
+    split over `n_processes` processes (each builds its own step plan).
+
+    Memory: the wheel shapes of every step (`_wheels_on_span`), the moving-force amplitudes
+    (`moving_forces.mf_resources`), a batch of moving-force states, the per-step arrays, the
+    per-speed propagators and, with `record`, the history of the first speed (lists of
+    arrays and their stacked copy).  Evaluations: ``steps x (speeds x modes + 1000)``.
+    """
+    ms, vs = pb.ms, pb.vs
+    v = np.asarray(v, dtype=float)
+    ds, n_steps, _ = _train_position_step(pb, v, steps_per_period, v_ref)
+    n_v, n_m = float(v.size), float(ms.n_modes)
+    a = np.asarray(vs.axle_positions, dtype=float)
+    n_ax = float(a.size)
+    n_on = float(np.max(np.searchsorted(a, a + pb.L, side="right") - np.arange(a.size)))
+    n_rows = n_ax * (pb.L / ds + 1.0)
+    n_k = float(_active_terms(ms).seg.size)
+    plan = float(n_steps) * n_ax * _BYTES_PER_STEP_AXLE + n_rows * (
+        _BYTES_PER_ROW + _BYTES_PER_ROW_MODE * n_m
+    )
+    batch = min(float(n_steps) * n_v, max(_MF_BATCH, n_v / n_processes))
+    per_process = plan + batch * n_m * (_BYTES_PER_SAMPLE_MODE + _BYTES_PER_SAMPLE_TERM * n_k)
+    mf_mem, _ = mf_resources(ms, int(n_ax), int(n_v), 0)
+    per_speed = n_v * (n_on * n_m * _BYTES_PER_SPEED_WHEEL_MODE + 200.0 * n_m + 64.0 * n_obs)
+    if vs.n_units:
+        per_speed += n_v * vs.n_units * vs.b * vs.b * 8.0 * 4
+    memory = n_processes * per_process + mf_mem + per_speed
+    if record:
+        n_y = float(vs.n_units * vs.b)
+        memory += float(n_steps) * (32.0 * (2.0 * n_m + n_ax + n_y) + 500.0)
+    evaluations = float(n_steps) * (n_v * n_m + STEP_EVALUATIONS)
+    return memory, evaluations, n_steps
+
+
+def check_fixed_step(
+    pb: CoupledProblem,
+    v: FloatArray,
+    n_obs: int,
+    steps_per_period: float,
+    *,
+    record: bool = False,
+    n_processes: int = 1,
+    v_ref: float | None = None,
+    limits: _limits.Limits | None = None,
+) -> None:
+    """Refuse a fixed-step run beyond the resource limits (see `fixed_step_resources`)."""
+    memory, evaluations, n_steps = fixed_step_resources(
+        pb, v, n_obs, steps_per_period, record=record, n_processes=n_processes, v_ref=v_ref
+    )
+    _limits.check(
+        "steps_per_period",
+        steps_per_period,
+        memory_bytes=memory,
+        evaluations=evaluations,
+        fix=f"{n_steps} steps x {np.size(v)} speeds x {pb.ms.n_modes} modes is too much, use "
+        "fewer steps per period (default 10), fewer speeds or fewer modes",
+        limits=limits,
+    )
 
 
 def _wheels_on_span(pb: CoupledProblem, ds: float, n_steps: int):
@@ -429,6 +521,7 @@ def fixed_step(
     steps_per_period: float = 10.0,
     record: bool = False,
     v_ref: float | None = None,
+    limits: _limits.Limits | None = None,
 ) -> PeakResult:
     """Fixed-step solution batched over all speeds (see the module docstring).
 
@@ -443,9 +536,14 @@ def fixed_step(
     v_ref : float, optional
         Speed that sets the step in train position (default: the lowest of `speeds`); pass
         the same value to split one sweep into chunks with identical steps [m/s].
+    limits : modal_tbi.Limits, optional
+        Resource limits (default `modal_tbi._limits`): checked before the plan is built.
     """
     vs = pb.vs
     v = np.asarray(speeds, dtype=float)
+    check_fixed_step(
+        pb, v, phi_obs.shape[0], steps_per_period, record=record, v_ref=v_ref, limits=limits
+    )
     plan = _plan(pb, v, steps_per_period, v_ref)
     ds, n_v, n_obs = plan.ds, v.size, phi_obs.shape[0]
     mf = _MFStates(pb, plan)
@@ -502,8 +600,8 @@ def fixed_step(
 
 
 def _run_fixed_step(args):
-    pb, v, phi_obs, spp, v_ref = args
-    return fixed_step(pb, v, phi_obs, steps_per_period=spp, v_ref=v_ref)
+    pb, v, phi_obs, spp, v_ref, limits = args
+    return fixed_step(pb, v, phi_obs, steps_per_period=spp, v_ref=v_ref, limits=limits)
 
 
 def fixed_step_sweep(
@@ -512,28 +610,32 @@ def fixed_step_sweep(
     phi_obs: FloatArray,
     spp: float,
     n_workers: int,
+    limits: _limits.Limits | None = None,
 ) -> PeakResult:
     """`fixed_step` over speed chunks in worker processes (the step loop is Python bound).
 
     The speeds are interleaved so that every chunk has the same lowest speed and therefore the
     same step in train position (`v_ref`): chunked and unchunked sweeps give identical numbers.
-    Fewer than 16 speeds, one worker or no ``fork`` start method: one process.
+    Fewer than 16 speeds, one worker or no ``fork`` start method: one process.  The resource
+    limits are checked for the whole sweep (all processes) before any starts.
     """
     n = min(n_workers, v.size // 8)
+    limits = _limits.resolve(limits)
+    check_fixed_step(pb, v, phi_obs.shape[0], spp, n_processes=max(n, 1), limits=limits)
     if n < 2:
-        return fixed_step(pb, v, phi_obs, steps_per_period=spp)
+        return fixed_step(pb, v, phi_obs, steps_per_period=spp, limits=limits)
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor
 
     try:
         ctx = mp.get_context("fork")
     except ValueError:  # pragma: no cover - platforms without fork
-        return fixed_step(pb, v, phi_obs, steps_per_period=spp)
+        return fixed_step(pb, v, phi_obs, steps_per_period=spp, limits=limits)
     # interleave the speeds so that every chunk has the same lowest speed (same step count)
     order = np.argsort(v)
     chunks = [np.sort(order[i::n]) for i in range(n)]
     with ProcessPoolExecutor(max_workers=n, mp_context=ctx) as ex:
-        jobs = [(pb, v[c], phi_obs, spp, float(v.min())) for c in chunks]
+        jobs = [(pb, v[c], phi_obs, spp, float(v.min()), limits) for c in chunks]
         parts = list(ex.map(_run_fixed_step, jobs))
     idx = np.concatenate(chunks)
     inv = np.empty_like(idx)
