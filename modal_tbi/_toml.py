@@ -1,7 +1,18 @@
-"""The one TOML reader of the package: file errors become one-line `DataFileError` messages."""
+"""The one TOML (and data-file) reader of the package: file errors become one-line
+`DataFileError` messages.
+
+Every way a file can fail to be read gives one line naming the file and the fix: a missing or
+empty path, a folder, a device or pipe, a symbolic-link loop, no permission, a file too large
+for a data file, text that is not UTF-8, invalid TOML, and structures nested too deeply for
+the parser (``RecursionError``).
+"""
 
 from __future__ import annotations
 
+import errno
+import os
+import stat
+from os import PathLike
 from pathlib import Path
 from typing import Any
 
@@ -12,22 +23,106 @@ try:
 except ModuleNotFoundError:  # pragma: no cover - Python < 3.11
     import tomli as tomllib
 
-__all__ = ["read_toml", "TOMLDecodeError"]
+__all__ = [
+    "read_bytes",
+    "read_text",
+    "read_toml",
+    "short_repr",
+    "TOMLDecodeError",
+    "MAX_TOML_BYTES",
+]
 
 TOMLDecodeError = tomllib.TOMLDecodeError
 
+MAX_TOML_BYTES = 16 * 1024 * 1024
+"""Largest data file read [bytes] (the package's own files are a few kB)."""
 
-def read_toml(path: str | Path) -> dict[str, Any]:
-    """Parse a TOML file, turning I/O and syntax errors into `DataFileError` naming the file."""
+
+def short_repr(value: Any, limit: int = 60) -> str:
+    """``repr(value)`` cut to `limit` characters (values quoted in one-line messages)."""
+    try:
+        text = repr(value)
+    except RecursionError:  # pragma: no cover - nesting is bounded by the reader
+        text = f"<{type(value).__name__}>"
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _os_error(path: Path, exc: OSError) -> DataFileError:
+    if exc.errno == errno.ELOOP:
+        return DataFileError(f"{path}: is a loop of symbolic links: point the link at a file")
+    if exc.errno == errno.ENOTDIR:
+        return DataFileError(f"{path}: a folder on the path is a file: check the path")
+    if exc.errno in (errno.EACCES, errno.EPERM):
+        return DataFileError(f"{path}: cannot be read (permission denied): check its permissions")
+    if exc.errno == errno.ENAMETOOLONG:
+        return DataFileError(f"{path}: the file name is too long: check the path")
+    reason = exc.strerror or type(exc).__name__
+    return DataFileError(f"{path}: cannot be read ({reason}): check the path")
+
+
+def read_bytes(path: str | PathLike[str], kind: str = ".toml") -> bytes:
+    """The bytes of a data file, every failure a one-line `DataFileError` naming the file
+    (`kind` names the expected file type in the fix)."""
+    if not isinstance(path, str | PathLike):
+        raise DataFileError(
+            f"file={short_repr(path)} is not a path: give the path of a {kind} file"
+        )
+    if isinstance(path, str) and not path.strip():
+        raise DataFileError(f"file={path!r} is an empty path: give the path of a {kind} file")
     path = Path(path)
     try:
-        with open(path, "rb") as fh:
-            return tomllib.load(fh)
+        st = os.stat(path)
     except FileNotFoundError:
         raise DataFileError(f"{path}: file not found: check the path") from None
-    except IsADirectoryError:
-        raise DataFileError(f"{path}: is a folder, not a file: give a .toml file") from None
+    except OSError as exc:
+        raise _os_error(path, exc) from None
+    except ValueError:  # an embedded NUL in the path
+        raise DataFileError(f"file={str(path)!r} is not a valid path: check it") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise DataFileError(f"{path}: is a folder, not a file: give a {kind} file")
+    if not stat.S_ISREG(st.st_mode):
+        raise DataFileError(f"{path}: is not a regular file (a device or pipe): give a {kind} file")
+    if st.st_size > MAX_TOML_BYTES:
+        raise DataFileError(
+            f"{path}: is {st.st_size / 2**20:.0f} MiB, larger than a data file can be "
+            f"({MAX_TOML_BYTES // 2**20} MiB): check that it is the right file"
+        )
+    try:
+        with open(path, "rb") as fh:
+            return fh.read(MAX_TOML_BYTES + 1)
+    except OSError as exc:
+        raise _os_error(path, exc) from None
+
+
+def read_text(path: str | PathLike[str], kind: str) -> str:
+    """A UTF-8 data file as text (a byte-order mark is dropped), or a one-line `DataFileError`."""
+    raw = read_bytes(path, kind)
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise DataFileError(
+            f"{path}: is not UTF-8 text (byte {exc.start}): save it as UTF-8"
+        ) from None
+
+
+def read_toml(path: str | PathLike[str]) -> dict[str, Any]:
+    """Parse a TOML file, turning every read and syntax error into a `DataFileError` naming the
+    file (one line)."""
+    raw = read_bytes(path, ".toml")
+    path = Path(path)
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise DataFileError(
+            f"{path}: is not UTF-8 text (byte {exc.start}): save it as UTF-8"
+        ) from None
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise DataFileError(f"{path}: is not valid TOML ({exc}): fix the syntax") from None
-    except UnicodeDecodeError:
-        raise DataFileError(f"{path}: is not UTF-8 text: save it as UTF-8") from None
+        msg = " ".join(str(exc).split())
+        raise DataFileError(f"{path}: is not valid TOML ({msg}): fix the syntax") from None
+    except RecursionError:
+        raise DataFileError(
+            f"{path}: is nested too deeply to read (arrays or tables inside each other): "
+            "a data file needs at most a few levels"
+        ) from None

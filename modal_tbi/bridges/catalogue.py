@@ -9,10 +9,11 @@ from __future__ import annotations
 
 import math
 from functools import cache
+from os import PathLike
 from pathlib import Path
 
-from .._toml import read_toml
-from ..errors import DataFileError, InvalidModelError, unknown_name
+from .._toml import read_toml, short_repr
+from ..errors import DataFileError, InvalidModelError, bad_value, closest_name, unknown_name
 from .beams import Bridge, SimplySupportedBeam, SpringSupportedBeam, Support
 
 BRIDGE_DIR = Path(__file__).resolve().parent.parent / "data" / "bridges"
@@ -35,7 +36,9 @@ def _toml_number(table: dict, key: str, where: str, default: float | None = None
         raise DataFileError(f"{where}: field {key!r} is missing: add it (SI units, see README)")
     v = table[key]
     if isinstance(v, bool) or not isinstance(v, int | float):
-        raise DataFileError(f"{where}: field {key!r} = {v!r} is not a number: give a number")
+        raise DataFileError(
+            f"{where}: field {key!r} = {short_repr(v)} is not a number: give a number"
+        )
     if isinstance(v, float) and math.isnan(v):
         raise DataFileError(f"{where}: field {key!r} is NaN: give a number")
     return float(v)
@@ -43,17 +46,26 @@ def _toml_number(table: dict, key: str, where: str, default: float | None = None
 
 def bridge_from_dict(data: dict, where: str = "bridge") -> Bridge:
     """Build a bridge from the documented TOML layout (already parsed to a dict)."""
-    unknown = set(data) - _TOP_KEYS - {"left", "right"}
+    allowed = sorted(_TOP_KEYS | {"left", "right"})
+    unknown = sorted(set(data) - set(allowed), key=str)
     if unknown:
+        hint = closest_name(str(unknown[0]), allowed)
+        did = f" (did you mean {hint!r}?)" if hint else ""
         raise DataFileError(
-            f"{where}: unknown field(s) {sorted(unknown)}: allowed are "
-            f"{sorted(_TOP_KEYS | {'left', 'right'})}"
+            f"{where}: unknown field(s) {[short_repr(k, 40) for k in unknown][:5]}{did}: "
+            f"allowed are {allowed}"
         )
     kind = data.get("type")
     if kind not in ("simply-supported", "spring-supported"):
         raise DataFileError(
-            f'{where}: field \'type\' = {kind!r}: give "simply-supported" or "spring-supported"'
+            f"{where}: field 'type' = {short_repr(kind)}: "
+            'give "simply-supported" or "spring-supported"'
         )
+    for key in ("name", "source"):
+        if key in data and not isinstance(data[key], str):
+            raise DataFileError(
+                f"{where}: field {key!r} = {short_repr(data[key])} is not text: write it in quotes"
+            )
     name = str(data.get("name", Path(where).stem))
     zeta_pct = _toml_number(data, "damping_percent", where)
     if not 0 <= zeta_pct < 50:
@@ -84,10 +96,13 @@ def bridge_from_dict(data: dict, where: str = "bridge") -> Bridge:
                 raise DataFileError(
                     f"{where}: table [{side}] is missing: add k_v_N_per_m, k_phi_Nm_per_rad, mass_kg"
                 )
-            bad = set(t) - _SUPPORT_KEYS
+            bad = sorted(set(t) - _SUPPORT_KEYS, key=str)
             if bad:
+                hint = closest_name(str(bad[0]), sorted(_SUPPORT_KEYS))
+                did = f" (did you mean {hint!r}?)" if hint else ""
                 raise DataFileError(
-                    f"{where}: [{side}] unknown field(s) {sorted(bad)}: allowed {sorted(_SUPPORT_KEYS)}"
+                    f"{where}: [{side}] unknown field(s) {[short_repr(k, 40) for k in bad][:5]}"
+                    f"{did}: allowed {sorted(_SUPPORT_KEYS)}"
                 )
             sides[side] = Support(
                 k_v=_toml_number(t, "k_v_N_per_m", f"{where} [{side}]", math.inf),
@@ -112,8 +127,18 @@ def load_bridge(name_or_path: str | Path | Bridge) -> Bridge:
     """A catalogue bridge by name (case-insensitive) or a bridge TOML file."""
     if isinstance(name_or_path, SimplySupportedBeam | SpringSupportedBeam):
         return name_or_path
+    if not isinstance(name_or_path, str | PathLike):
+        raise bad_value(
+            "bridge",
+            short_repr(name_or_path),
+            "give a catalogue name, the path of a bridge TOML file or a bridge object",
+        )
     text = str(name_or_path)
     key = text.strip().lower()
+    if not key:
+        raise bad_value(
+            "bridge", text, "give a catalogue name (modal-tbi bridges lists them) or a TOML file"
+        )
     if key in catalogue_bridges():
         return bridge_from_toml(BRIDGE_DIR / f"{key}.toml")
     p = Path(text)

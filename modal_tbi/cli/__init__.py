@@ -5,7 +5,7 @@
 - `main`: the entry point and its exit codes.
 
 Exit codes: 0 success; 2 bad input (the package's own input errors, `InvalidModelError` and its
-kinds, and argparse usage errors); 1 a solver failure (`SolverError`) or an internal error (any
+kinds, argparse usage errors, and a file the system refuses to read or write); 130 Ctrl-C; 1 a solver failure (`SolverError`) or an internal error (any
 other exception: one line saying so, the traceback with ``--debug``).
 """
 
@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import os
 import sys
+import warnings
 
 from ..analysis.speeds import parse_speeds
 from ..errors import InvalidModelError, ModalTBIError
@@ -27,8 +28,22 @@ def _one_line(exc: BaseException) -> str:
     return text.splitlines()[0] if text else type(exc).__name__
 
 
+def _format_warning(message, category, filename, lineno, line=None) -> str:
+    """Warnings at the command line: one line each, no source location."""
+    return f"modal-tbi: warning: {' '.join(str(message).split())}\n"
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code (never calls sys.exit itself)."""
+    saved = warnings.formatwarning
+    warnings.formatwarning = _format_warning  # display only: recorded warnings are unchanged
+    try:
+        return _main(argv)
+    finally:
+        warnings.formatwarning = saved
+
+
+def _main(argv: list[str] | None) -> int:
     parser = build_parser()
     try:
         a = parser.parse_args(argv)
@@ -55,6 +70,14 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as exc:  # a bug, not the user's input: say so, exit 1
         if a.debug:
             raise
+        if isinstance(exc, OSError) and exc.filename is not None:
+            # the file system refused a read or write that the checks could not foresee
+            reason = exc.strerror or type(exc).__name__
+            print(
+                f"modal-tbi: error: {exc.filename}: {reason}: check the path and its permissions",
+                file=sys.stderr,
+            )
+            return 2
         print(
             f"modal-tbi: internal error: {type(exc).__name__}: {_one_line(exc)} "
             "(run with --debug for the traceback, and please report it)",

@@ -7,14 +7,18 @@ with the result object's own writers.
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import math
+import os
+import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from ..analysis.speeds import parse_range, parse_speeds
-from ..errors import bad_value
+from ..errors import MissingDependencyError, bad_value
 from ..units import KMH, KMH_PER_MS
 
 
@@ -29,17 +33,87 @@ def _points(text: str | None) -> np.ndarray | None:
         ) from None
 
 
-def _check_out(path: str | None, force: bool, flag: str) -> Path | None:
+#: figure formats written by ``--plot`` (matplotlib's ``savefig`` formats)
+PLOT_FORMATS = (".png", ".pdf", ".svg", ".svgz", ".eps", ".ps", ".jpg", ".jpeg", ".tif", ".tiff")
+PLOT_FORMATS += (".webp", ".pgf")
+RUN_FORMATS = (".csv", ".json", ".npz")
+SWEEP_FORMATS = (".json", ".csv", ".npz", ".nc")
+CURVE_FORMATS = (".csv", ".json", ".nc")
+SPAN_FORMATS = (".csv", ".json")
+
+
+def _check_out(
+    path: str | None, force: bool, flag: str, formats: tuple[str, ...] = PLOT_FORMATS
+) -> Path | None:
+    """Validate an output path before any computation: its format (extension), that it is not
+    a folder or a broken link, that it does not exist (unless --force), and that its folder
+    exists and can be written."""
     if path is None:
         return None
+    if not path.strip():
+        raise bad_value(flag, path, f"give a file name, e.g. result{formats[0]}")
     p = Path(path)
+    suffix = p.suffix.lower()
+    if p.name and suffix not in formats:
+        what = f"extension {suffix!r}" if suffix else "no extension"
+        raise bad_value(flag, path, f"{what}: use one of {', '.join(formats)}")
+    if p.is_dir():
+        raise bad_value(
+            flag, path, f"is a folder: give a file name inside it, e.g. {p / 'out'}{formats[0]}"
+        )
+    if p.is_symlink() and not p.exists():
+        raise bad_value(
+            flag, path, "is a broken (or looping) symbolic link: remove it or choose another name"
+        )
     if p.exists() and not force:
         raise bad_value(
             flag, path, "the file exists: choose another name or add --force to overwrite"
         )
-    if not p.parent.is_dir():
-        raise bad_value(flag, path, f"the folder {str(p.parent)!r} does not exist: create it first")
+    parent = p.parent
+    if parent.exists() and not parent.is_dir():
+        raise bad_value(flag, path, f"{str(parent)!r} is a file, not a folder: check the path")
+    if not parent.is_dir():
+        raise bad_value(flag, path, f"the folder {str(parent)!r} does not exist: create it first")
+    if p.exists() and not os.access(p, os.W_OK):
+        raise bad_value(flag, path, "the file is read-only: choose another name")
+    try:  # a real write probe: also catches read-only file systems (os.access does not, as root)
+        fd, probe = tempfile.mkstemp(dir=parent, prefix=".modal-tbi-write-test-")
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+        raise bad_value(
+            flag,
+            path,
+            f"cannot write in the folder {str(parent)!r} ({reason}): choose another folder",
+        ) from None
+    if suffix == ".nc" and importlib.util.find_spec("xarray") is None:
+        raise MissingDependencyError(
+            f"{flag}={path!r} needs the xarray extra for .nc: pip install 'modal-tbi[xarray]', "
+            "or write .json or .csv"
+        )
     return p
+
+
+def _check_source(text: str, what: str) -> str:
+    """A bridge or train argument: not empty, not a folder (catalogue names pass through)."""
+    if not text.strip():
+        raise bad_value(
+            what, text, f"give a catalogue name (modal-tbi {what}s lists them) or a file path"
+        )
+    p = Path(text)
+    if p.is_dir():
+        raise bad_value(what, text, "is a folder, not a file: give a catalogue name or a file")
+    return text
+
+
+def _speeds(text: str, flag: str = "--speeds") -> np.ndarray:
+    """`parse_speeds` (which bounds the size of a range) plus finiteness: ``nan``, ``inf`` are
+    not speeds."""
+    v = parse_speeds(text)
+    if not np.all(np.isfinite(v)):
+        raise bad_value(flag, text, "speeds must be finite km/h, e.g. 150:350:1")
+    return v
 
 
 def _zeta_add(pct: float) -> float:
@@ -79,7 +153,7 @@ def _cmd_modes(a) -> int:
     from ..bridges import load_bridge
 
     plot = _check_out(a.plot, a.force, "--plot")
-    b = load_bridge(a.bridge)
+    b = load_bridge(_check_source(a.bridge, "bridge"))
     ms = b.modes(n_modes=a.n_modes, fmax=a.fmax)
     doc = {
         "bridge": b.name,
@@ -104,13 +178,13 @@ def _cmd_modes(a) -> int:
 def _cmd_run(a) -> int:
     from ..analysis import simulate
 
-    out = _check_out(a.out, a.force, "--out")
+    out = _check_out(a.out, a.force, "--out", RUN_FORMATS)
     plot = _check_out(a.plot, a.force, "--plot")
     if not (a.speed > 0) or not math.isfinite(a.speed):
         raise bad_value("--speed", a.speed, "give a positive speed in km/h")
     r = simulate(
-        a.bridge,
-        a.train,
+        _check_source(a.bridge, "bridge"),
+        _check_source(a.train, "train"),
         a.speed * KMH,
         model=a.model,
         n_modes=a.n_modes,
@@ -126,9 +200,9 @@ def _cmd_run(a) -> int:
     if out:
         r.write(out)
     if plot:
-        from ..plotting import plot_time_response, save
+        from ..plotting import plot_passage, save
 
-        save(plot_time_response(r), plot)
+        save(plot_passage(r)[0], plot)
     if a.json:
         print(json.dumps(r.to_dict()))
     else:
@@ -148,13 +222,13 @@ def _cmd_run(a) -> int:
 def _cmd_sweep(a) -> int:
     from ..analysis import sweep
 
-    out = _check_out(a.out, a.force, "--out")
+    out = _check_out(a.out, a.force, "--out", SWEEP_FORMATS)
     plot = _check_out(a.plot, a.force, "--plot")
-    v = parse_speeds(a.speeds)
+    v = _speeds(a.speeds)
     models = [m.strip() for m in a.models.split(",") if m.strip()]
     r = sweep(
-        a.bridge,
-        a.train,
+        _check_source(a.bridge, "bridge"),
+        _check_source(a.train, "train"),
         v,
         models=models,
         n_modes=a.n_modes,
@@ -207,10 +281,10 @@ def _cmd_fit_damping(a) -> int:
     from ..studies.damping_fit import fit_additional_damping
 
     f = fit_additional_damping(
-        a.bridge,
-        a.train,
+        _check_source(a.bridge, "bridge"),
+        _check_source(a.train, "train"),
         model=a.model,
-        speeds=parse_speeds(a.speeds),
+        speeds=_speeds(a.speeds),
         criterion=a.criterion,
         n_modes=a.n_modes,
         fmax=a.fmax,
@@ -244,8 +318,12 @@ def _cmd_fit_damping(a) -> int:
 def _cmd_damping_curve(a) -> int:
     from ..studies.damping_curve import bridge_family, damping_curve
 
-    out = _check_out(a.out, a.force, "--out")
+    out = _check_out(a.out, a.force, "--out", CURVE_FORMATS)
     plot = _check_out(a.plot, a.force, "--plot")
+    trains = [_check_source(t.strip(), "train") for t in a.trains.split(",") if t.strip()]
+    if not trains:
+        raise bad_value("--trains", a.trains, "give at least one train, e.g. ICE2")
+    speeds = _speeds(a.speeds)
     try:
         masses = [float(x) for x in a.masses.split(",")]
     except ValueError:
@@ -256,9 +334,9 @@ def _cmd_damping_curve(a) -> int:
     ck = Path(str(out) + ".progress.jsonl") if out else None
     res = damping_curve(
         fam,
-        trains=[t.strip() for t in a.trains.split(",") if t.strip()],
+        trains=trains,
         model=a.model,
-        speeds=parse_speeds(a.speeds),
+        speeds=speeds,
         criterion=a.criterion,
         executor=a.scheduler,
         workers=a.workers,
@@ -291,13 +369,13 @@ def _cmd_damping_curve(a) -> int:
 def _cmd_span_sweep(a) -> int:
     from ..studies.span_sweep import span_sweep, write_span_rows
 
-    out = _check_out(a.out, a.force, "--out")
+    out = _check_out(a.out, a.force, "--out", SPAN_FORMATS)
     plot = _check_out(a.plot, a.force, "--plot")
     rows = span_sweep(
         parse_range(a.spans, "--spans"),
-        train=a.train,
+        train=_check_source(a.train, "train"),
         models=[m.strip() for m in a.models.split(",") if m.strip()],
-        speeds=parse_speeds(a.speeds),
+        speeds=_speeds(a.speeds),
         bridge_type=a.bridge_type,
         mass_per_length=a.mass,
         executor=a.scheduler,
@@ -321,16 +399,19 @@ def _cmd_span_sweep(a) -> int:
 
 
 def _cmd_screen(a) -> int:
-    from ..studies.factorial import screen_from_toml
+    from ..studies.factorial import load_design, run_design
 
     plot = _check_out(a.plot, a.force, "--plot")
-    r = screen_from_toml(a.design)
+    design = load_design(a.design, scheduler=a.scheduler)
+    for w in design.warnings:  # said before the runs start, and kept in the result
+        print(f"modal-tbi: warning: {w}", file=sys.stderr)
+    r = run_design(design)
     if plot:
         from ..plotting import save
 
         save(r.plot(), plot)
     if a.json:
-        print(json.dumps(r.to_dict(), default=float))
+        print(json.dumps(r.to_dict(), default=float, allow_nan=False))
         return 0
     print(
         f"{len(r.y)} runs, response: {r.response} (max over the speed range), mean {r.effects['mean']:.4g}"
@@ -342,7 +423,8 @@ def _cmd_screen(a) -> int:
         star = " *" if k in r.lenth.significant else ""
         print(f"  {k:24s} {v:+.4g}{star}")
     for w in r.warnings:
-        print(f"  warning: {w}")
+        if w not in design.warnings:  # those were printed on stderr before the runs
+            print(f"  warning: {w}")
     return 0
 
 

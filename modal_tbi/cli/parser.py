@@ -17,11 +17,68 @@ from ..studies.damping_fit import CRITERIA
 _ERRI_BAND = f"{SPEED_BAND_KMH[0]:g}:{SPEED_BAND_KMH[1]:g}:1"
 
 
+class _HelpFormatter(argparse.HelpFormatter):
+    """Shows every option's default value in ``--help`` (unless its help text already says it,
+    or there is none to show: no default, a flag that is off)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        default = action.default
+        if (
+            default is None
+            or default is False
+            or default is argparse.SUPPRESS
+            or "default" in text
+            or not action.option_strings
+        ):
+            return text
+        return f"{text} (default: %(default)s)"
+
+
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _HelpFormatter)
+        super().__init__(*args, **kwargs)
+
     def error(self, message: str):  # one line, exit code 2
-        self.exit(
-            2, f"modal-tbi: error: {message} (see modal-tbi {self.prog.split()[-1]} --help)\n"
+        self.exit(2, f"modal-tbi: error: {message} (see {self.prog} --help)\n")
+
+
+def _positive_int(text: str) -> int:
+    """argparse type: a whole number >= 1 (worker processes, counts)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not a whole number: give a number >= 1, e.g. 2"
+        ) from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is invalid: give a whole number >= 1, e.g. 2")
+    return value
+
+
+MAX_WORKERS = 256
+"""Most local worker processes one command starts (beyond: a dask scheduler)."""
+
+
+def _workers(text: str) -> int:
+    """argparse type of --workers: 1 ... MAX_WORKERS processes."""
+    n = _positive_int(text)
+    if n > MAX_WORKERS:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is more than {MAX_WORKERS} local processes: give fewer, or use --scheduler"
         )
+    return n
+
+
+def _address(text: str) -> str:
+    """argparse type of --scheduler: a dask address such as tcp://HOST:PORT."""
+    t = text.strip()
+    if not t or any(c.isspace() for c in t) or (":" not in t):
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not a scheduler address: give it as tcp://HOST:PORT, e.g. tcp://10.0.0.5:8786"
+        )
+    return t
 
 
 def _mode_args(p: argparse.ArgumentParser) -> None:
@@ -57,27 +114,27 @@ def _analysis_args(p: argparse.ArgumentParser) -> None:
         "--steps-per-period",
         type=float,
         default=10.0,
-        help="interaction models: fixed steps per period of the highest frequency (default 10)",
+        help="interaction models: fixed steps per period of the highest frequency",
     )
 
 
 def _listing_commands(sub) -> None:
     p = sub.add_parser("bridges", help="list the catalogue bridges")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print one JSON document on stdout")
     p = sub.add_parser("trains", help="list the catalogue trains")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print one JSON document on stdout")
     p = sub.add_parser("modes", help="natural frequencies and modal masses of a bridge")
     p.add_argument("bridge", help="catalogue name or bridge TOML file")
     _mode_args(p)
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print one JSON document on stdout")
     p.add_argument("--plot", metavar="PNG", help="write a figure of the mode shapes")
-    p.add_argument("--force", action="store_true")
+    p.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
 
 
 def _analysis_commands(sub) -> None:
     p = sub.add_parser("run", help="one passage at one speed (time history)")
-    p.add_argument("bridge")
-    p.add_argument("train")
+    p.add_argument("bridge", help="catalogue name or bridge TOML file")
+    p.add_argument("train", help="catalogue name, regular:N,d,P, or train TOML/CSV file")
     p.add_argument("--speed", type=float, required=True, metavar="KMH", help="speed [km/h]")
     p.add_argument("--model", default="MF", help=f"load model: {', '.join(MODELS)}")
     p.add_argument(
@@ -89,8 +146,8 @@ def _analysis_commands(sub) -> None:
     _analysis_args(p)
 
     p = sub.add_parser("sweep", help="peak response over a range of speeds")
-    p.add_argument("bridge")
-    p.add_argument("train")
+    p.add_argument("bridge", help="catalogue name or bridge TOML file")
+    p.add_argument("train", help="catalogue name, regular:N,d,P, or train TOML/CSV file")
     p.add_argument("--speeds", required=True, metavar="START:STOP:STEP", help="speeds [km/h]")
     p.add_argument(
         "--models", default="MF", help=f"comma-separated load models: {','.join(MODELS)}"
@@ -102,8 +159,8 @@ def _study_commands(sub) -> None:
     p = sub.add_parser(
         "fit-damping", help="additional damping for which MF reproduces an interaction model"
     )
-    p.add_argument("bridge")
-    p.add_argument("train")
+    p.add_argument("bridge", help="catalogue name or bridge TOML file")
+    p.add_argument("train", help="catalogue name, regular:N,d,P, or train TOML/CSV file")
     p.add_argument("--model", default="SIM", help="interaction model (SIM, RB2, ...)")
     p.add_argument("--speeds", default=_ERRI_BAND, metavar="START:STOP:STEP", help="band [km/h]")
     p.add_argument(
@@ -120,6 +177,13 @@ def _study_commands(sub) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON document on stdout")
     p.add_argument("--plot", metavar="PNG", help="write the half-normal plot of the effects")
     p.add_argument("--force", action="store_true", help="overwrite an existing --plot file")
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        type=_address,
+        help="run on this dask.distributed scheduler (a 'scheduler' key in the design file is "
+        "used only when given here: dask exchanges pickled data)",
+    )
 
 
 def _batch_command(sub, name: str, helptext: str):
@@ -132,8 +196,10 @@ def _batch_command(sub, name: str, helptext: str):
         default="prestressed-concrete",
         help="EN 1991-2 damping class: steel-composite, prestressed-concrete, reinforced-concrete",
     )
-    p.add_argument("--workers", type=int, default=None, help="local worker processes")
-    p.add_argument("--scheduler", metavar="ADDRESS", help="dask.distributed scheduler address")
+    p.add_argument("--workers", type=_workers, default=None, help="local worker processes (>= 1)")
+    p.add_argument(
+        "--scheduler", metavar="ADDRESS", type=_address, help="dask.distributed scheduler address"
+    )
     p.add_argument("--out", metavar="FILE", help="write the table (.csv, .json, .nc)")
     p.add_argument("--plot", metavar="PNG", help="write a figure")
     p.add_argument("--json", action="store_true", help="print one JSON document on stdout")
@@ -147,12 +213,16 @@ def _batch_commands(sub) -> None:
     )
     p.add_argument("--trains", default="ICE2", help="comma-separated trains with vehicle data")
     p.add_argument("--model", default="SIM", help="interaction model (SIM, RB2)")
-    p.add_argument("--criterion", default="highest-peak", choices=list(CRITERIA))
-    p.add_argument("--frequencies", type=int, default=3, help="first frequencies per span")
+    p.add_argument(
+        "--criterion", default="highest-peak", choices=list(CRITERIA), help="fit criterion"
+    )
+    p.add_argument(
+        "--frequencies", type=_positive_int, default=3, help="first frequencies per span"
+    )
     p.add_argument("--masses", default="10000,20000", help="masses per length [kg/m]")
     p = _batch_command(sub, "span-sweep", "peak response per span and model (ERRI style)")
-    p.add_argument("--train", default="ICE2")
-    p.add_argument("--models", default="MF,SIM")
+    p.add_argument("--train", default="ICE2", help="catalogue train or train file")
+    p.add_argument("--models", default="MF,SIM", help="comma-separated load models")
     p.add_argument("--mass", type=float, default=15000.0, help="mass per length [kg/m]")
 
 

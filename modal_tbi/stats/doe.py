@@ -89,6 +89,57 @@ class FractionalDesign:
         return out
 
 
+_GENERATOR = re.compile(r"\s*([A-Za-z])\s*=\s*([A-Za-z]+)\s*")
+
+
+def parse_generators(generators: Mapping[str, str] | str) -> dict[str, str]:
+    """``"D=AB, E=AC"`` or ``{"D": "AB"}`` -> ``{"D": "AB", "E": "AC"}``, checked: one new
+    letter per generator (not I, the identity), a word of at least two distinct letters.
+
+    A repeated letter is an error, not a cancellation (``D=AAB`` would make D equal to B)."""
+    if isinstance(generators, str):
+        pairs = []
+        for part in generators.split(","):
+            m = _GENERATOR.fullmatch(part)
+            if not m:
+                raise bad_value("generators", generators, "write e.g. 'D=AB, E=AC'")
+            pairs.append((m.group(1).upper(), m.group(2).upper()))
+    elif isinstance(generators, Mapping):
+        pairs = []
+        for g, w in generators.items():
+            if not isinstance(g, str) or not isinstance(w, str):
+                raise bad_value("generators", dict(generators), 'write e.g. {"D": "AB"}')
+            m = _GENERATOR.fullmatch(f"{g}={w}")
+            if not m:
+                raise bad_value("generators", dict(generators), 'write e.g. {"D": "AB"}')
+            pairs.append((m.group(1).upper(), m.group(2).upper()))
+    else:
+        raise bad_value("generators", generators, "write e.g. 'D=AB, E=AC'")
+    if not pairs:
+        raise bad_value("generators", generators, "write e.g. 'D=AB, E=AC'")
+    gens: dict[str, str] = {}
+    for g, word in pairs:
+        text = f"{g}={word}"
+        if g not in LETTERS:
+            raise bad_value("generators", text, "I is the identity: name the factor another letter")
+        if g in gens:
+            raise bad_value("generators", text, f"{g} is generated twice: give it one word")
+        if len(set(word)) != len(word):
+            raise bad_value(
+                "generators",
+                text,
+                "a letter repeats in the word (A*A = I cancels it): give distinct letters",
+            )
+        if len(word) < 2:
+            raise bad_value(
+                "generators",
+                text,
+                f"{g} would equal {word} (confounded main effects): use a word of two or more letters",
+            )
+        gens[g] = word
+    return gens
+
+
 def fractional_factorial(n_base: int, generators: Mapping[str, str] | str) -> FractionalDesign:
     """A 2^(n-p) design: the full design of `n_base` factors plus generated columns.
 
@@ -104,22 +155,27 @@ def fractional_factorial(n_base: int, generators: Mapping[str, str] | str) -> Fr
     2^(7-4) resolution III: ``fractional_factorial(3, "D=AB, E=AC, F=BC, G=ABC")``;
     2^(5-1) resolution V: ``fractional_factorial(4, "E=ABCD")``.
     """
-    if isinstance(generators, str):
-        gens = {}
-        for part in generators.split(","):
-            m = re.fullmatch(r"\s*([A-Z])\s*=\s*([A-Z]+)\s*", part)
-            if not m:
-                raise bad_value("generators", generators, "write e.g. 'D=AB, E=AC'")
-            gens[m.group(1)] = m.group(2)
-    else:
-        gens = dict(generators)
+    gens = parse_generators(generators)
+    if isinstance(n_base, bool) or int(n_base) != n_base or not 1 <= n_base <= len(LETTERS):
+        raise bad_value("n_base", n_base, "give a number of base factors between 1 and 20")
     base = LETTERS[: int(n_base)]
     X = full_factorial(int(n_base))
     cols = list(X.T)
     names = list(base)
     for g, word in gens.items():
-        if g in names or any(c not in base for c in word) or not word:
-            raise bad_value("generators", f"{g}={word}", f"generate a new letter from {base}")
+        if g in base:
+            raise bad_value(
+                "generators",
+                f"{g}={word}",
+                f"{g} is a base factor: generate a new letter from {base}",
+            )
+        bad = [c for c in word if c not in base]
+        if bad:
+            raise bad_value(
+                "generators",
+                f"{g}={word}",
+                f"{bad[0]} is not a base factor: write the word with the letters {base}",
+            )
         cols.append(np.prod([X[:, base.index(c)] for c in word], axis=0))
         names.append(g)
     order = "".join(names)
@@ -133,6 +189,14 @@ def fractional_factorial(n_base: int, generators: Mapping[str, str] | str) -> Fr
             group.add(w)
     rel = sorted((_name(w, order) for w in group), key=lambda s: (len(s), s))
     res = min((len(w) for w in rel), default=0)
+    if rel and res < 3:
+        short = next(w for w in rel if len(w) == res)
+        raise bad_value(
+            "generators",
+            ", ".join(f"{g}={w}" for g, w in gens.items()),
+            f"the defining word {short} confounds the main effects {' and '.join(short)} "
+            "(resolution II): give each generated factor its own word",
+        )
     return FractionalDesign(np.column_stack(cols), tuple(names), gens, tuple(rel), res)
 
 
@@ -183,6 +247,8 @@ def estimate_effects(
         raise bad_value("names", list(names), f"give {X.shape[1]} factor names")
     if not np.all(np.isin(X, (-1.0, 1.0))):
         raise bad_value("design", "levels", "code the levels as -1 (low) and +1 (high)")
+    if not isinstance(log, bool | np.bool_):
+        raise bad_value("log", log, "write true or false (a boolean, not text)")
     if log:
         if np.any(Y <= 0):
             raise bad_value("y", float(Y.min()), "a log transform needs positive responses")
@@ -228,7 +294,10 @@ def lenth(effects: Mapping[str, float], alpha: float = 0.05) -> Lenth:
     me = float(stats.t.ppf(1 - alpha / 2, d)) * pse
     gamma = (1 + (1 - alpha) ** (1.0 / m)) / 2
     sme = float(stats.t.ppf(gamma, d)) * pse
-    sig = tuple(k for k, v in zip(names, c, strict=True) if v > me)
+    # PSE = 0 (more than half the effects exactly zero): ME = 0 would call every non-zero
+    # effect significant; significance cannot be judged, so nothing is reported significant
+    ok = pse > 0 and math.isfinite(pse)
+    sig = tuple(k for k, v in zip(names, c, strict=True) if ok and v > me)
     return Lenth(pse=pse, me=me, sme=sme, significant=sig)
 
 

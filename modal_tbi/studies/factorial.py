@@ -9,27 +9,34 @@ responses.
 from __future__ import annotations
 
 import dataclasses as dc
+import math
+import os
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._toml import read_toml
+from .._toml import read_toml, short_repr
 from ..analysis import sweep
 from ..analysis.speeds import parse_speeds
-from ..bridges import load_bridge
+from ..bridges import catalogue_bridges, load_bridge
 from ..codes.erri_d214 import SPEED_BAND_KMH
-from ..errors import DataFileError, bad_value
+from ..errors import DataFileError, InvalidModelError, bad_value, closest_name
+from ..solvers.load_models import MODELS
 from ..stats.doe import (
+    LETTERS,
     Lenth,
     estimate_effects,
     fractional_factorial,
     full_factorial,
     lenth,
+    parse_generators,
 )
-from ..trains import Train, Vehicle, load_train
+from ..trains import CATALOGUE_NAMES, Train, TrainSet, Vehicle, load_train
 from ..units import KMH_PER_MS
 from .runner import run_tasks
 
@@ -52,6 +59,8 @@ VEHICLE_PARAMETERS = (
 TRAIN_PARAMETERS = ("axle_load",) + VEHICLE_PARAMETERS
 QUALITATIVE = ("model", "train")
 RESPONSES = ("acceleration", "displacement", "reduction")
+MAX_WORKERS = 256
+"""Most local worker processes a design may ask for (beyond: a dask scheduler)."""
 
 
 @dataclass(frozen=True)
@@ -127,6 +136,17 @@ def _apply(task: dict) -> float:
     }
 
 
+def _finite(value: Any) -> Any:
+    """Replace non-finite floats by None, recursively (JSON has no NaN or Infinity)."""
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(v) for v in value]
+    if isinstance(value, float | np.floating) and not math.isfinite(float(value)):
+        return None
+    return value
+
+
 @dataclass(frozen=True, eq=False)
 class ScreeningResult:
     """Design, responses and effects of a screening run."""
@@ -142,22 +162,24 @@ class ScreeningResult:
     critical_speeds: FloatArray
 
     def to_dict(self) -> dict:
-        """The `screen --json` document."""
-        return {
-            "effects": {k: v for k, v in self.effects.items() if k != "mean"},
-            "mean": self.effects["mean"],
-            "lenth_pse": self.lenth.pse,
-            "margin_of_error": self.lenth.me,
-            "simultaneous_margin_of_error": self.lenth.sme,
-            "significant": list(self.lenth.significant),
-            "factors": list(self.names),
-            "response": self.response,
-            "design": self.design.astype(int).tolist(),
-            "y": self.y.tolist(),
-            "critical_speeds_kmh": (self.critical_speeds * KMH_PER_MS).tolist(),
-            "aliases": self.aliases,
-            "warnings": list(self.warnings),
-        }
+        """The `screen --json` document (standard JSON: a non-finite number is ``null``)."""
+        return _finite(
+            {
+                "effects": {k: v for k, v in self.effects.items() if k != "mean"},
+                "mean": self.effects["mean"],
+                "lenth_pse": self.lenth.pse,
+                "margin_of_error": self.lenth.me,
+                "simultaneous_margin_of_error": self.lenth.sme,
+                "significant": list(self.lenth.significant),
+                "factors": list(self.names),
+                "response": self.response,
+                "design": self.design.astype(int).tolist(),
+                "y": self.y.tolist(),
+                "critical_speeds_kmh": (self.critical_speeds * KMH_PER_MS).tolist(),
+                "aliases": self.aliases,
+                "warnings": list(self.warnings),
+            }
+        )
 
     def plot(self, **kwargs):
         from ..plotting import plot_half_normal
@@ -166,42 +188,207 @@ class ScreeningResult:
 
 
 def _design(k: int, generators: Mapping[str, str] | str | None) -> tuple[FloatArray, dict]:
-    """Design matrix (runs x k, levels -1/+1) and the two-factor aliases (none if full)."""
-    if not generators:
+    """Design matrix (runs x k, levels -1/+1) and the two-factor aliases (none if full).
+
+    The factors are the letters A, B, C, ... in the order given; with p generators the first
+    k - p are the base factors and the generated letters must be the next p letters."""
+    if generators is None or (isinstance(generators, str) and not generators.strip()):
         return full_factorial(k), {}
-    if isinstance(generators, str):
-        n_gen = len([g for g in generators.split(",") if g.strip()])
-    else:
-        n_gen = len(generators)
-    des = fractional_factorial(k - n_gen, generators)
+    gens = parse_generators(generators)
+    p = len(gens)
+    text = ", ".join(f"{g}={w}" for g, w in gens.items())
+    hint = (
+        f"e.g. {LETTERS[k - 1]}={LETTERS[: k - 1]} (a half fraction)"
+        if k >= 3
+        else "a fraction needs at least 3 factors: remove generators"
+    )
+    if p >= k - 1:
+        raise bad_value(
+            "generators",
+            text,
+            f"{p} generator(s) for {k} factors leave {k - p} base factor(s): "
+            f"a fraction 2^(k-p) needs p <= k - 2; {hint}",
+        )
+    base, expected = LETTERS[: k - p], LETTERS[k - p : k]
+    if sorted(gens) != sorted(expected):
+        raise bad_value(
+            "generators",
+            text,
+            f"the {k} factors are {LETTERS[:k]} in [[factor]] order, so the base factors are "
+            f"{base} and the generated ones {', '.join(expected)}: {hint}",
+        )
+    gens = {g: gens[g] for g in expected}  # column order = factor order
+    des = fractional_factorial(k - p, gens)
     return des.matrix, des.aliases(2)
 
 
+def _is_number(value: object) -> bool:
+    return not isinstance(value, bool) and isinstance(value, int | float | np.integer | np.floating)
+
+
+def _check_factor(f: object, i: int) -> Factor:
+    """Types and names of one factor (the levels are checked by `_levels`)."""
+    if not isinstance(f, Factor):
+        raise bad_value(f"factors[{i}]", short_repr(f), "give a Factor(name, parameter, ...)")
+    if not isinstance(f.name, str) or not f.name.strip() or "*" in f.name:
+        raise bad_value(
+            f"factor {i + 1} name", f.name, "give a short name without '*' (it names the effect)"
+        )
+    allowed = BRIDGE_PARAMETERS + TRAIN_PARAMETERS + QUALITATIVE
+    if not isinstance(f.parameter, str) or f.parameter not in allowed:
+        hint = closest_name(str(f.parameter), list(allowed))
+        did = f"did you mean {hint!r}? " if hint else ""
+        raise bad_value(f"factor {f.name}", f.parameter, f"{did}use one of {', '.join(allowed)}")
+    return f
+
+
+def _check_level_pair(f: Factor, low: object, high: object) -> None:
+    if low == high or (isinstance(low, str) and str(low).lower() == str(high).lower()):
+        raise bad_value(
+            f"factor {f.name} low/high",
+            low,
+            "low and high are equal: give two different levels (a constant factor has no effect)",
+        )
+
+
 def _levels(f: Factor, br) -> tuple[object, object]:
-    """(low, high) of one factor: given, or base (1 -/+ relative) with the bridge's value as
-    base (a load factor of 1 for train parameters)."""
+    """(low, high) of one factor, checked: given, or base (1 -/+ relative) with the bridge's
+    value as base (a load factor of 1 for train parameters); the two levels differ and are
+    valid values of the parameter."""
     if f.parameter in QUALITATIVE:
+        if f.relative is not None:
+            raise bad_value(
+                f"factor {f.name}",
+                f.relative,
+                f"a {f.parameter} factor takes low and high, not relative",
+            )
         if f.low is None or f.high is None:
             raise bad_value(f"factor {f.name}", f.parameter, "give low and high (e.g. MF, SIM)")
+        for lv in (f.low, f.high):
+            if not isinstance(lv, str) or not lv.strip():
+                raise bad_value(f"factor {f.name}", lv, f"give the {f.parameter} levels as text")
+        _check_level_pair(f, f.low, f.high)
         return (f.low, f.high)
-    if f.parameter not in BRIDGE_PARAMETERS + TRAIN_PARAMETERS:
-        allowed = ", ".join(BRIDGE_PARAMETERS + TRAIN_PARAMETERS + QUALITATIVE)
-        raise bad_value(f"factor {f.name}", f.parameter, f"use one of {allowed}")
-    if f.relative is None:
+    if f.relative is not None:
+        if f.low is not None or f.high is not None:
+            raise bad_value(
+                f"factor {f.name}", "levels", "give either low and high, or relative, not both"
+            )
+        r = f.relative
+        if not _is_number(r) or not math.isfinite(r) or not 0 < r < 1:
+            raise bad_value(
+                f"factor {f.name} relative", r, "give a fraction 0 < relative < 1, e.g. 0.2"
+            )
+        if f.parameter in TRAIN_PARAMETERS:
+            base = 1.0
+        elif f.parameter in ("k_phi", "k_v"):
+            if not hasattr(br, "left"):
+                raise bad_value(
+                    f"factor {f.name}", f.parameter, "k_phi and k_v need a spring-supported bridge"
+                )
+            base = getattr(br.left, f.parameter)
+            if not math.isfinite(base):
+                raise bad_value(
+                    f"factor {f.name}",
+                    f.parameter,
+                    "the support is rigid (infinite stiffness): give low and high instead",
+                )
+        else:
+            base = getattr(br, f.parameter)
+        low, high = base * (1 - r), base * (1 + r)
+    else:
         if f.low is None or f.high is None:
             raise bad_value(f"factor {f.name}", "levels", "give low and high, or relative")
-        return (float(f.low), float(f.high))
+        for lv in (f.low, f.high):
+            if not _is_number(lv) or not math.isfinite(lv):
+                raise bad_value(f"factor {f.name} level", lv, "give the levels as finite numbers")
+        low, high = float(f.low), float(f.high)
+    _check_level_pair(f, low, high)
+    for lv in (low, high):
+        _check_value(f, lv, br)
+    return (low, high)
+
+
+def _check_value(f: Factor, value: float, br) -> None:
+    """A quantitative level is a valid value of its parameter (tried on the bridge)."""
     if f.parameter in TRAIN_PARAMETERS:
-        base = 1.0
-    elif f.parameter in ("k_phi", "k_v"):
-        if not hasattr(br, "left"):
+        if not value > 0:
             raise bad_value(
-                f"factor {f.name}", f.parameter, "k_phi and k_v need a spring-supported bridge"
+                f"factor {f.name} level", value, "give a positive factor on the catalogue value"
             )
-        base = getattr(br.left, f.parameter)
-    else:
-        base = getattr(br, f.parameter)
-    return (base * (1 - f.relative), base * (1 + f.relative))
+        return
+    try:
+        if f.parameter in ("k_phi", "k_v"):
+            if not hasattr(br, "left"):
+                raise bad_value(
+                    f"factor {f.name}", f.parameter, "k_phi and k_v need a spring-supported bridge"
+                )
+            dc.replace(
+                br,
+                left=dc.replace(br.left, **{f.parameter: value}),
+                right=dc.replace(br.right, **{f.parameter: value}),
+            )
+        else:
+            dc.replace(br, **{f.parameter: value})
+    except InvalidModelError as exc:
+        raise InvalidModelError(f"factor {f.name} level {value:g}: {exc}") from None
+
+
+def _model_name(value: object, where: str) -> str:
+    if not isinstance(value, str) or value.strip().upper() not in MODELS:
+        hint = closest_name(str(value), list(MODELS))
+        did = f"did you mean {hint!r}? " if hint else ""
+        raise bad_value(where, value, f"{did}use one of {', '.join(MODELS)}")
+    return value.strip().upper()
+
+
+def _check_system(factors: list[Factor], levels: list, train, model: str, response: str) -> None:
+    """Factors that cannot act on this system are errors, not effects of exactly zero."""
+    models = {_model_name(model, "model")}
+    trains = [train]
+    for f, lv in zip(factors, levels, strict=True):
+        if f.parameter == "model":
+            models = {_model_name(x, f"factor {f.name}") for x in lv}
+        elif f.parameter == "train":
+            trains = list(lv)
+    loaded = [load_train(t) for t in trains]
+    if response == "reduction" and models == {"MF"}:
+        raise bad_value(
+            "response",
+            response,
+            "the reduction 1 - peak_model / peak_MF is 0 for MF: set an interaction model "
+            '(model = "SIM") or a model factor',
+        )
+    for f in factors:
+        if f.parameter not in TRAIN_PARAMETERS:
+            continue
+        for t in loaded:
+            if isinstance(t, TrainSet):
+                raise bad_value(
+                    f"factor {f.name}",
+                    f.parameter,
+                    f"a train factor needs a single train, not the set {t.name!r}: "
+                    "pick one of its trains",
+                )
+        if f.parameter not in VEHICLE_PARAMETERS:
+            continue
+        if models == {"MF"}:
+            raise bad_value(
+                f"factor {f.name}",
+                f.parameter,
+                "vehicle data do not enter the MF model: set an interaction model "
+                '(model = "SIM") or a model factor',
+            )
+        for t in loaded:
+            if not any(
+                v.data is not None and getattr(v.data, f.parameter, None) is not None
+                for v in t.vehicles
+            ):
+                raise bad_value(
+                    f"factor {f.name}",
+                    f.parameter,
+                    f"train {t.name!r} has no {f.parameter} data: use a train with vehicle data",
+                )
 
 
 def _tasks(X, factors, levels, br, train, model, v, response) -> list[dict]:
@@ -253,57 +440,323 @@ def screen(
     """
     if response not in RESPONSES:
         raise bad_value("response", response, f"use one of {', '.join(RESPONSES)}")
+    if not isinstance(log, bool | np.bool_):
+        raise bad_value("log", log, "write true or false (a boolean, not text)")
     br = load_bridge(bridge)
-    factors = list(factors)
+    factors = [_check_factor(f, i) for i, f in enumerate(factors)]
     if not 1 <= len(factors) <= 12:
         raise bad_value("factors", len(factors), "give between 1 and 12 factors")
+    for kind in ("name", "parameter"):
+        seen: dict[str, Factor] = {}
+        for f in factors:
+            key = getattr(f, kind)
+            if key in seen:
+                raise bad_value(
+                    f"factor {f.name}",
+                    key,
+                    f"the {kind} {key!r} is already used by factor {seen[key].name!r}: "
+                    f"give each factor its own {kind}",
+                )
+            seen[key] = f
+    if len(factors) < 2:
+        raise bad_value("factors", len(factors), "give at least 2 factors (Lenth needs 2 effects)")
     X, aliases = _design(len(factors), generators)
     levels = [_levels(f, br) for f in factors]
+    _check_system(factors, levels, train, model, response)
     v = np.asarray(speeds, dtype=float)
+    if v.ndim != 1 or v.size == 0 or not np.all(np.isfinite(v)) or np.any(v <= 0):
+        raise bad_value("speeds", short_repr(v.tolist()), "give positive finite speeds [m/s]")
+    workers = run_kwargs.get("workers")
+    if workers is not None and (
+        not isinstance(workers, int | np.integer)
+        or isinstance(workers, bool)
+        or not 1 <= workers <= MAX_WORKERS
+    ):
+        raise bad_value("workers", workers, f"give a whole number of processes, 1 to {MAX_WORKERS}")
     tasks = _tasks(X, factors, levels, br, train, model, v, response)
     run_kwargs.setdefault("progress", False)
     rows = run_tasks(tasks, _apply, **run_kwargs)
     y = np.array([r["value"] for r in rows])
     names = tuple(f.name for f in factors)
     eff = estimate_effects(X, y, names, log=log, max_order=max_order)
+    le = lenth(eff)
+    notes = _edge_warnings(rows)
+    if not le.pse > 0:
+        notes += (
+            "Lenth's PSE is 0 (more than half the effects are exactly zero): significance "
+            "cannot be judged, none is reported significant",
+        )
     return ScreeningResult(
         names=names,
         design=X,
         response=response,
         y=y,
         effects=eff,
-        lenth=lenth(eff),
+        lenth=le,
         aliases=aliases,
-        warnings=_edge_warnings(rows),
+        warnings=notes,
         critical_speeds=np.array([r["speed"] for r in rows]),
     )
 
 
-def screen_from_toml(path) -> ScreeningResult:
-    """Run the design described by a TOML file (keys in the README)."""
+# --------------------------------------------------------------------------------------------
+# design files
+# --------------------------------------------------------------------------------------------
+
+DESIGN_KEYS = (
+    "bridge",
+    "train",
+    "speeds_kmh",
+    "response",
+    "model",
+    "generators",
+    "workers",
+    "scheduler",
+    "log",
+    "factor",
+)
+"""Top-level keys of a design TOML file (any other key is an error)."""
+
+FACTOR_KEYS = ("name", "parameter", "low", "high", "relative")
+"""Keys of a ``[[factor]]`` table."""
+
+
+@dataclass(frozen=True, eq=False)
+class Design:
+    """A checked design file: the arguments of `screen` and the notes made while reading.
+
+    ``scheduler`` is the dask address to use: only ever the one given by the caller (the
+    command line), never one read from the file.
+    """
+
+    path: Path
+    bridge: str
+    train: str
+    factors: tuple[Factor, ...]
+    speeds: FloatArray
+    model: str
+    response: str
+    generators: str | dict | None
+    log: bool
+    workers: int | None
+    scheduler: str | None
+    warnings: tuple[str, ...]
+
+
+def _unknown_keys(keys, allowed: Sequence[str], where: str) -> None:
+    for key in keys:
+        if key not in allowed:
+            hint = closest_name(str(key), list(allowed))
+            did = f"did you mean {hint!r}? " if hint else ""
+            raise DataFileError(
+                f"{where}: unknown field {key!r}: {did}allowed are {', '.join(allowed)}"
+            )
+
+
+def _typed(data: Mapping, key: str, types: tuple, where: str, fix: str, default: Any = None):
+    """``data[key]`` if it has one of `types` (booleans are not numbers), else the default."""
+    if key not in data:
+        return default
+    value = data[key]
+    ok = isinstance(value, types) and not (isinstance(value, bool) and bool not in types)
+    if not ok:
+        raise DataFileError(f"{where}: field {key!r} = {short_repr(value)} is invalid: {fix}")
+    return value
+
+
+def _inside(path: Path, folder: Path) -> bool:
+    try:
+        path.resolve().relative_to(folder.resolve())
+    except (ValueError, OSError, RuntimeError):
+        return False
+    return True
+
+
+def _resolve(value: str, kind: str, folder: Path, where: str, notes: list[str]) -> str:
+    """A bridge or train named in a design file: a catalogue name stays as it is; a path is
+    taken relative to the design file's folder, and a note is made when it leaves it."""
+    key = value.strip().lower()
+    if kind == "bridge":
+        if key in catalogue_bridges():
+            return value
+        is_path = Path(value).suffix.lower() == ".toml" or (folder / value).exists()
+    else:
+        if key in {n.lower() for n in CATALOGUE_NAMES} or key.startswith("regular"):
+            return value
+        is_path = Path(value).suffix.lower() in (".toml", ".csv") or (folder / value).exists()
+    if not (is_path or os.sep in value or "/" in value):
+        return value  # not a path: the loader names it unknown and suggests a name
+    p = Path(value).expanduser()
+    if not p.is_absolute():
+        p = folder / p
+    if not _inside(p, folder):
+        notes.append(
+            f"{where}: {kind} {value!r} is outside the design file's folder ({p}): "
+            "check that it is the file you mean"
+        )
+    return str(p)
+
+
+def _factor_from_table(t: object, i: int, folder: Path, where: str, notes: list[str]) -> Factor:
+    fw = f"{where} [[factor]] {i + 1}"
+    if not isinstance(t, dict):
+        raise DataFileError(
+            f"{fw}: is not a table: write [[factor]] with name = ..., parameter = ..."
+        )
+    _unknown_keys(t, FACTOR_KEYS, fw)
+    for key in ("name", "parameter"):
+        if key not in t:
+            raise DataFileError(f"{fw}: field {key!r} is missing: add it (see README)")
+        if not isinstance(t[key], str) or not t[key].strip():
+            raise DataFileError(
+                f"{fw}: field {key!r} = {short_repr(t[key])} is not text: write it in quotes"
+            )
+    for key in ("low", "high", "relative"):
+        if key in t and not (isinstance(t[key], str) or _is_number(t[key])):
+            raise DataFileError(
+                f"{fw}: field {key!r} = {short_repr(t[key])} is invalid: give a number "
+                "(or a name for a model/train factor)"
+            )
+    low, high = t.get("low"), t.get("high")
+    if t["parameter"] == "train":
+        low = _resolve(low, "train", folder, fw, notes) if isinstance(low, str) else low
+        high = _resolve(high, "train", folder, fw, notes) if isinstance(high, str) else high
+    return Factor(t["name"], t["parameter"], low, high, t.get("relative"))
+
+
+def _design_speeds(data: Mapping, where: str) -> FloatArray:
+    """The ``speeds_kmh`` of a design file (text or a list of numbers) -> speeds [m/s]."""
+    default_band = "{:g}:{:g}:1".format(*SPEED_BAND_KMH)
+    speeds = _typed(
+        data, "speeds_kmh", (str, list), where, 'write e.g. "150:350:1" or [150, 200]', default_band
+    )
+    if isinstance(speeds, list):
+        for i, x in enumerate(speeds):
+            if not _is_number(x):
+                raise DataFileError(
+                    f"{where}: field 'speeds_kmh' entry {i} = {short_repr(x)} is not a number: "
+                    "give speeds in km/h"
+                )
+        speeds = ",".join(repr(float(x)) for x in speeds)
+    try:
+        v = parse_speeds(speeds)
+    except InvalidModelError as exc:
+        raise DataFileError(f"{where}: field 'speeds_kmh': {exc}") from None
+    if not np.all(np.isfinite(v)):
+        raise DataFileError(f"{where}: field 'speeds_kmh' = {speeds!r}: give finite speeds in km/h")
+    return v
+
+
+def _design_options(data: Mapping, where: str) -> tuple:
+    """(response, model, generators, log, workers) of a design file, typed and checked."""
+    response = _typed(
+        data, "response", (str,), where, f"use one of {', '.join(RESPONSES)}", "acceleration"
+    )
+    if response not in RESPONSES:
+        hint = closest_name(response, list(RESPONSES))
+        did = f"did you mean {hint!r}? " if hint else ""
+        raise DataFileError(
+            f"{where}: field 'response' = {response!r}: {did}use one of {', '.join(RESPONSES)}"
+        )
+    model = _typed(data, "model", (str,), where, f"use one of {', '.join(MODELS)}", "MF")
+    try:
+        model = _model_name(model, "model")
+    except InvalidModelError as exc:
+        raise DataFileError(f"{where}: field {exc}") from None
+    generators = _typed(data, "generators", (str, dict), where, 'write e.g. generators = "D=ABC"')
+    log = _typed(data, "log", (bool,), where, "write true or false (without quotes)", False)
+    workers = _typed(data, "workers", (int,), where, "give a whole number of processes >= 1")
+    if workers is not None and not 1 <= workers <= MAX_WORKERS:
+        raise DataFileError(
+            f"{where}: field 'workers' = {workers!r} is invalid: give a whole number of "
+            f"processes, 1 to {MAX_WORKERS}"
+        )
+    return response, model, generators, log, workers
+
+
+def load_design(path, *, scheduler: str | None = None) -> Design:
+    """Read and check a design TOML file (keys in the README), without running it.
+
+    Every key and type is checked (an unknown key is an error with a suggestion); bridge and
+    train files are found relative to the design file's folder (a note is recorded when one is
+    outside it).  A ``scheduler`` key is read but not used: dask exchanges pickled data, so the
+    address must come from the caller (`scheduler`, the command line's ``--scheduler``).
+    """
+    data = read_toml(path)
     p = Path(path)
-    data = read_toml(p)
+    where = str(p)
+    folder = p.parent
+    _unknown_keys(data, DESIGN_KEYS, where)
     for key in ("bridge", "train", "factor"):
         if key not in data:
-            raise DataFileError(f"{p}: field {key!r} is missing: add it (see README)")
-    speeds = data.get("speeds_kmh", "{:g}:{:g}:1".format(*SPEED_BAND_KMH))
-    v = parse_speeds(speeds if isinstance(speeds, str) else ",".join(str(x) for x in speeds))
-    facs = []
-    for i, t in enumerate(data["factor"]):
-        if "name" not in t or "parameter" not in t:
-            raise DataFileError(f"{p}: [[factor]] {i + 1} needs 'name' and 'parameter'")
-        facs.append(
-            Factor(t["name"], t["parameter"], t.get("low"), t.get("high"), t.get("relative"))
+            raise DataFileError(f"{where}: field {key!r} is missing: add it (see README)")
+    notes: list[str] = []
+    text = "write it in quotes"
+    bridge = _typed(data, "bridge", (str,), where, "give a catalogue name or a bridge TOML path")
+    train = _typed(data, "train", (str,), where, "give a catalogue name or a train file path")
+    for key, value in (("bridge", bridge), ("train", train)):
+        if not value.strip():
+            raise DataFileError(f"{where}: field {key!r} is empty: give a name or a file path")
+    bridge = _resolve(bridge, "bridge", folder, where, notes)
+    train = _resolve(train, "train", folder, where, notes)
+    v = _design_speeds(data, where)
+    response, model, generators, log, workers = _design_options(data, where)
+    in_file = _typed(data, "scheduler", (str,), where, text)
+    if in_file is not None and scheduler is None:
+        plain = re.compile(r"[\w.:/@\[\]+-]+")
+        cmd_file = where if plain.fullmatch(where) else "DESIGN.toml"
+        cmd_address = in_file if plain.fullmatch(in_file) else "ADDRESS"
+        raise DataFileError(
+            f"{where}: field 'scheduler' = {short_repr(in_file)} is not used from a data file "
+            "(dask exchanges pickled data): if you trust it, pass it on the command line: "
+            f"modal-tbi screen {cmd_file} --scheduler {cmd_address}"
         )
-    return screen(
-        data["bridge"],
-        data["train"],
-        facs,
-        v,
-        model=data.get("model", "MF"),
-        response=data.get("response", "acceleration"),
-        generators=data.get("generators"),
-        log=bool(data.get("log", False)),
-        workers=data.get("workers"),
-        executor=data.get("scheduler"),
+    tables = data["factor"]
+    if not isinstance(tables, list):
+        raise DataFileError(f"{where}: 'factor' must be an array of tables: write [[factor]]")
+    factors = tuple(_factor_from_table(t, i, folder, where, notes) for i, t in enumerate(tables))
+    return Design(
+        path=p,
+        bridge=bridge,
+        train=train,
+        factors=factors,
+        speeds=v,
+        model=model,
+        response=response,
+        generators=generators,
+        log=log,
+        workers=workers,
+        scheduler=scheduler,
+        warnings=tuple(notes),
     )
+
+
+def run_design(design: Design, **run_kwargs) -> ScreeningResult:
+    """Run a checked design (`load_design`); its notes come first in the result's warnings."""
+    run_kwargs.setdefault("workers", design.workers)
+    run_kwargs.setdefault("executor", design.scheduler)
+    try:
+        r = screen(
+            design.bridge,
+            design.train,
+            design.factors,
+            design.speeds,
+            model=design.model,
+            response=design.response,
+            generators=design.generators,
+            log=design.log,
+            **run_kwargs,
+        )
+    except DataFileError:
+        raise
+    except InvalidModelError as exc:
+        raise DataFileError(f"{design.path}: {exc}") from None
+    return dc.replace(r, warnings=design.warnings + r.warnings)
+
+
+def screen_from_toml(path, *, scheduler: str | None = None) -> ScreeningResult:
+    """Run the design described by a TOML file (keys in the README; see `load_design`).
+
+    `scheduler`: a dask.distributed address to run on (a ``scheduler`` key in the file is
+    used only when the same decision is made here, by the caller)."""
+    return run_design(load_design(path, scheduler=scheduler))

@@ -10,7 +10,6 @@ User files: TOML with ``name``, ``axle_positions_m``, ``axle_loads_kN`` (optiona
 from __future__ import annotations
 
 import csv
-import json
 import math
 import re
 from collections.abc import Callable, Mapping
@@ -24,8 +23,8 @@ from typing import Any
 
 import numpy as np
 
-from .._toml import read_toml
-from ..errors import DataFileError, InvalidModelError
+from .._toml import read_text, read_toml, short_repr
+from ..errors import DataFileError, InvalidModelError, bad_value, closest_name
 from ..units import KN
 from .model import _POSITION_TOL, DATA_DIR, Train, VehicleData, build_train
 
@@ -94,11 +93,17 @@ def vehicle_data(table: dict[str, Any], where: str) -> VehicleData:
     kwargs: dict[str, Any] = {}
     for key, value in table.items():
         if key == "source":
-            kwargs["source"] = str(value)
+            if not isinstance(value, str):
+                raise DataFileError(
+                    f"{where}: field 'source' = {short_repr(value)} is not text: write it in quotes"
+                )
+            kwargs["source"] = value
             continue
         if key not in _VEHICLE_KEYS:
+            hint = closest_name(str(key), [*_VEHICLE_KEYS, "name", "n_axles", "source"])
+            did = f"did you mean {hint!r}? " if hint else ""
             raise DataFileError(
-                f"{where}: unknown vehicle field {key!r}: use one of {', '.join(_VEHICLE_KEYS)}"
+                f"{where}: unknown vehicle field {key!r}: {did}use one of {', '.join(_VEHICLE_KEYS)}"
             )
         name, factor = _VEHICLE_KEYS[key]
         kwargs[name] = num(table, key, where, positive=False) * factor
@@ -321,18 +326,37 @@ def _toml_numbers(data: dict[str, Any], key: str, path: Path, unit: str) -> list
     value = data[key]
     if not isinstance(value, list):
         raise DataFileError(
-            f"{path}: field {key!r} = {value!r} is not a list: write {key} = [...] in {unit}"
+            f"{path}: field {key!r} = {short_repr(value)} is not a list: write {key} = [...] in {unit}"
         )
     out = []
     for i, v in enumerate(value):
         if not _is_number(v):
             raise DataFileError(
-                f"{path}: field {key!r} entry {i} = {v!r} is not a number: write it in {unit}"
+                f"{path}: field {key!r} entry {i} = {short_repr(v)} is not a number: write it in {unit}"
             )
         if not math.isfinite(v):
             raise DataFileError(f"{path}: field {key!r} entry {i} = {v!r} is not finite")
         out.append(float(v))
     return out
+
+
+TRAIN_KEYS = ("name", "source", "notes", "approximate", "axle_positions_m", "axle_loads_kN")
+TRAIN_KEYS += ("vehicle",)
+"""Top-level keys of a user train TOML file."""
+
+CATALOGUE_FILE_KEYS = ("catalogue", "catalogue_order")
+"""Keys a train file may carry to be a catalogue data file too (ignored by `train_from_toml`)."""
+
+
+def _check_train_keys(data: Mapping[str, Any], p: Path) -> None:
+    allowed = TRAIN_KEYS + CATALOGUE_FILE_KEYS
+    for key in data:
+        if key not in allowed:
+            hint = closest_name(str(key), list(allowed))
+            did = f"did you mean {hint!r}? " if hint else ""
+            raise DataFileError(
+                f"{p}: unknown field {key!r}: {did}allowed are {', '.join(allowed)}"
+            )
 
 
 def train_from_toml(path: str | PathLike[str]) -> Train:
@@ -355,8 +379,9 @@ def train_from_toml(path: str | PathLike[str]) -> Train:
     DataFileError
         One line naming the file, the field and the fix.
     """
+    data = read_toml(path)
     p = Path(path)
-    data = read_toml(p)
+    _check_train_keys(data, p)
     name = data.get("name", p.stem)
     texts = {}
     fields_in_file = {
@@ -366,11 +391,15 @@ def train_from_toml(path: str | PathLike[str]) -> Train:
     }
     for key, value in fields_in_file.items():
         if not isinstance(value, str):
-            raise DataFileError(f"{p}: field {key!r} = {value!r} is not text: write it in quotes")
+            raise DataFileError(
+                f"{p}: field {key!r} = {short_repr(value)} is not text: write it in quotes"
+            )
         texts[key] = value
     approx = data.get("approximate", False)
     if not isinstance(approx, bool):
-        raise DataFileError(f"{p}: field 'approximate' = {approx!r}: write true or false")
+        raise DataFileError(
+            f"{p}: field 'approximate' = {short_repr(approx)}: write true or false (no quotes)"
+        )
     positions = _toml_numbers(data, "axle_positions_m", p, "m")
     loads = _toml_numbers(data, "axle_loads_kN", p, "kN")
     _check_axles(
@@ -388,9 +417,13 @@ def train_from_toml(path: str | PathLike[str]) -> Train:
         t = dict(t)
         n = t.pop("n_axles", None)
         vname = t.pop("name", f"vehicle {i + 1}")
+        if not isinstance(vname, str):
+            raise DataFileError(
+                f"{where}: field 'name' = {short_repr(vname)} is not text: write it in quotes"
+            )
         if isinstance(n, bool) or not isinstance(n, int) or n < 1:
             raise DataFileError(
-                f"{where}: field 'n_axles' = {n!r}: give the number of axles (>= 1)"
+                f"{where}: field 'n_axles' = {short_repr(n)}: give the number of axles (>= 1)"
             )
         if start + n > len(positions):
             raise DataFileError(
@@ -441,15 +474,8 @@ def train_from_csv(path: str | PathLike[str]) -> Train:
     DataFileError
         One line naming the file, the column (and row) and the fix.
     """
+    text = read_text(path, ".csv")
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise DataFileError(f"{p}: file not found: check the path") from None
-    except IsADirectoryError:
-        raise DataFileError(f"{p}: is a folder, not a file: give a .csv file") from None
-    except UnicodeDecodeError:
-        raise DataFileError(f"{p}: is not UTF-8 text: save it as UTF-8") from None
     meta = {"name": p.stem, "source": "", "notes": ""}
     lines: list[tuple[int, str]] = []
     for lineno, line in enumerate(text.splitlines(), start=1):
@@ -505,6 +531,25 @@ def train_from_csv(path: str | PathLike[str]) -> Train:
     return _user_train(meta["name"], positions, loads, meta["source"], meta["notes"], False)
 
 
+def _toml_string(text: str, field: str) -> str:
+    """A TOML basic string for any text (ASCII out: every other character escaped)."""
+    out = ['"']
+    for ch in text:
+        c = ord(ch)
+        if ch in '"\\':
+            out.append("\\" + ch)
+        elif 0x20 <= c < 0x7F:
+            out.append(ch)
+        elif 0xD800 <= c <= 0xDFFF:
+            raise bad_value(f"train.{field}", text, "remove the lone surrogate character")
+        elif c <= 0xFFFF:
+            out.append(f"\\u{c:04X}")
+        else:
+            out.append(f"\\U{c:08X}")
+    out.append('"')
+    return "".join(out)
+
+
 def write_train_toml(train: Train, path: str | PathLike[str]) -> Path:
     """Write `train` as a TOML file readable by `train_from_toml`.
 
@@ -521,11 +566,11 @@ def write_train_toml(train: Train, path: str | PathLike[str]) -> Path:
         The path written.
     """
     p = Path(path)
-    lines = [f"name = {json.dumps(train.name)}"]
+    lines = [f"name = {_toml_string(train.name, 'name')}"]
     if train.source:
-        lines.append(f"source = {json.dumps(train.source)}")
+        lines.append(f"source = {_toml_string(train.source, 'source')}")
     if train.notes:
-        lines.append(f"notes = {json.dumps(train.notes)}")
+        lines.append(f"notes = {_toml_string(train.notes, 'notes')}")
     if train.approximate:
         lines.append("approximate = true")
     pos = ", ".join(repr(float(x)) for x in train.axle_positions)

@@ -303,3 +303,193 @@ def test_span_sweep_writes_table_and_figure(capsys, tmp_path, mplcleanup):
     assert json.loads(out_json)["rows"][0]["MF_peak_acc_ms2"] == float(rows[0]["MF_peak_acc_ms2"])
     rc, _, err = run(capsys, *base, "--workers", "1", "--out", str(tmp_path / "spans.txt"))
     assert rc == 2 and "--out" in err
+
+
+# --- issue 13: outputs checked before computing, file-system errors, Ctrl-C, --help, dask ---
+
+
+def test_bad_output_extension_leaves_no_progress_file(capsys, tmp_path):
+    """damping-curve used to create FILE.progress.jsonl and compute before rejecting the
+    extension of --out; now nothing is written and nothing computed."""
+    out = tmp_path / "curve.xyz"
+    assert main(["damping-curve", "--spans", "10", "--out", str(out)]) == 2
+    assert "use one of .csv, .json, .nc" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_read_only_output_file_and_folder(capsys, tmp_path, monkeypatch):
+    import os
+    import tempfile
+
+    target = tmp_path / "modes.png"
+    target.write_bytes(b"x")
+    real_access = os.access
+    monkeypatch.setattr(
+        os, "access", lambda p, mode: False if str(p) == str(target) else real_access(p, mode)
+    )
+    assert main(["modes", "ava", "--plot", str(target), "--force"]) == 2
+    assert "the file is read-only" in capsys.readouterr().err
+    monkeypatch.setattr(os, "access", real_access)
+
+    def refuse(*args, **kwargs):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(tempfile, "mkstemp", refuse)
+    assert main(["modes", "ava", "--plot", str(tmp_path / "new.png")]) == 2
+    err = capsys.readouterr().err
+    assert "cannot write in the folder" in err and "Permission denied" in err
+
+
+def test_file_system_error_during_a_command_is_one_line_exit_2(capsys, monkeypatch):
+    import modal_tbi.cli.commands as commands
+
+    def boom(a):
+        raise PermissionError(13, "Permission denied", "/somewhere/out.json")
+
+    monkeypatch.setitem(commands.COMMANDS, "bridges", boom)
+    assert main(["bridges"]) == 2
+    err = capsys.readouterr().err
+    assert err.strip() == (
+        "modal-tbi: error: /somewhere/out.json: Permission denied: check the path and its "
+        "permissions"
+    )
+
+
+def test_ctrl_c_exits_130_without_traceback(capsys, monkeypatch):
+    import modal_tbi.cli.commands as commands
+
+    def interrupted(a):
+        raise KeyboardInterrupt
+
+    monkeypatch.setitem(commands.COMMANDS, "bridges", interrupted)
+    assert main(["bridges"]) == 130
+    assert capsys.readouterr().err.strip() == "modal-tbi: interrupted"
+
+
+def test_help_shows_every_default(capsys):
+    """Every option with a default shows it in --help (argparse formatter of the package)."""
+    import argparse
+
+    from modal_tbi.cli import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    for name, p in sub.choices.items():
+        text = "".join(p.format_help().split())  # wrapping may split a value at a hyphen
+        for action in p._actions:
+            if action.option_strings and action.default not in (None, False, argparse.SUPPRESS):
+                assert action.help, (name, action.option_strings)
+                if "default" not in action.help:
+                    want = "".join(f"(default: {action.default})".split())
+                    assert want in text, (name, action.option_strings)
+    assert main(["run", "--help"]) == 0
+    assert "(default: fixed-step)" in " ".join(capsys.readouterr().out.split())
+
+
+def test_usage_error_names_the_command_once(capsys):
+    assert main([]) == 2
+    err = capsys.readouterr().err
+    assert "(see modal-tbi --help)" in err and "modal-tbi modal-tbi" not in err
+    assert main(["sweep", "ava"]) == 2
+    assert "(see modal-tbi sweep --help)" in capsys.readouterr().err
+
+
+def _fake_screen_runs(monkeypatch, calls):
+    from modal_tbi.studies import factorial
+
+    def run_tasks(tasks, func, **kwargs):
+        calls.append(kwargs)
+        return [
+            {"key": t["key"], "value": 1.0 + i * i, "edge": False, "speed": t["speeds"][0]}
+            for i, t in enumerate(tasks)
+        ]
+
+    monkeypatch.setattr(factorial, "run_tasks", run_tasks)
+
+
+SCREEN = """bridge = "{bridge}"
+train = "ICE2"
+speeds_kmh = "280:300:10"
+{extra}
+[[factor]]
+name = "EI"
+parameter = "EI"
+relative = 0.05
+[[factor]]
+name = "load"
+parameter = "axle_load"
+low = 1.0
+high = 2.0
+"""
+
+
+def test_screen_scheduler_only_from_the_command_line(capsys, tmp_path, monkeypatch):
+    """A design file naming a dask scheduler is refused (dask exchanges pickled data) unless the
+    address is given with --scheduler; then the command line's address is the one used."""
+    calls = []
+    _fake_screen_runs(monkeypatch, calls)
+    f = tmp_path / "d.toml"
+    f.write_text(SCREEN.format(bridge="erri-d214-10m", extra='scheduler = "tcp://10.1.2.3:8786"'))
+    assert main(["screen", str(f)]) == 2
+    err = capsys.readouterr().err
+    assert f"modal-tbi screen {f} --scheduler tcp://10.1.2.3:8786" in err
+    assert len(err.strip().splitlines()) == 1 and calls == []
+    assert main(["screen", str(f), "--scheduler", "tcp://127.0.0.1:8786", "--json"]) == 0
+    assert calls[-1]["executor"] == "tcp://127.0.0.1:8786"
+    f.write_text(SCREEN.format(bridge="erri-d214-10m", extra="workers = 2"))
+    assert main(["screen", str(f), "--json"]) == 0
+    assert calls[-1]["executor"] is None and calls[-1]["workers"] == 2
+    doc = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert doc["factors"] == ["EI", "load"]
+
+
+def test_screen_paths_relative_to_the_design_and_reported_outside(capsys, tmp_path, monkeypatch):
+    """Bridge files named in a design resolve from the design file's folder (not the working
+    directory); one outside that folder is reported by a warning line before the runs."""
+    calls = []
+    _fake_screen_runs(monkeypatch, calls)
+    bridge = (
+        'type = "simply-supported"\nspan_m = 10.0\nEI_Nm2 = 7.694e9\nmass_kg_per_m = 10000.0\n'
+        "damping_percent = 1.0\n"
+    )
+    (tmp_path / "designs").mkdir()
+    (tmp_path / "designs" / "b.toml").write_text(bridge)
+    (tmp_path / "shared").mkdir()
+    (tmp_path / "shared" / "b.toml").write_text(bridge)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    inside = tmp_path / "designs" / "in.toml"
+    inside.write_text(SCREEN.format(bridge="b.toml", extra=""))
+    assert main(["screen", str(inside), "--json"]) == 0
+    cap = capsys.readouterr()
+    assert "warning" not in cap.err and json.loads(cap.out)["warnings"] == []
+    outside = tmp_path / "designs" / "out.toml"
+    outside.write_text(SCREEN.format(bridge="../shared/b.toml", extra=""))
+    assert main(["screen", str(outside), "--json"]) == 0
+    cap = capsys.readouterr()
+    assert (
+        cap.err.startswith("modal-tbi: warning: ") and "outside the design file's folder" in cap.err
+    )
+    assert "outside the design file's folder" in json.loads(cap.out)["warnings"][0]
+
+
+def test_warnings_are_one_line_at_the_command_line(capsys, monkeypatch):
+    """While a command runs, warnings display as one line without the source location (the
+    Python default shows file:line and the source line); recording them is unchanged."""
+    import sys
+    import warnings
+
+    import modal_tbi.cli.commands as commands
+
+    def warns(a):
+        sys.stderr.write(warnings.formatwarning("first part\nsecond", UserWarning, "f.py", 3))
+        warnings.warn("recorded", UserWarning, stacklevel=1)
+        return 0
+
+    monkeypatch.setitem(commands.COMMANDS, "bridges", warns)
+    before = warnings.formatwarning
+    with pytest.warns(UserWarning, match="recorded"):
+        assert main(["bridges"]) == 0
+    assert capsys.readouterr().err == "modal-tbi: warning: first part second\n"
+    assert warnings.formatwarning is before

@@ -149,3 +149,128 @@ def test_support_factor_on_a_simply_supported_bridge_is_bad_input():
             np.array([200.0, 210.0]) / 3.6,
             workers=1,
         )
+
+
+# --- issue 13: designs that used to be accepted when wrong ---
+
+
+def test_generator_words_are_checked():
+    """D=AAB used to give a column equal to B with a reported resolution III; a one-letter
+    word, a repeated generated letter, I and two equal words are rejected the same way."""
+    for bad, phrase in [
+        ("D=AAB", "a letter repeats"),
+        ("D=B", "confounded main effects"),
+        ("D=AB, D=AC", "generated twice"),
+        ("I=AB", "identity"),
+        ("D=AB, E=AB", "resolution II"),
+        ("C=AB", "is a base factor"),
+        ("D=AE", "is not a base factor"),
+    ]:
+        with pytest.raises(InvalidModelError, match=phrase):
+            sc.fractional_factorial(3, bad)
+    d = sc.fractional_factorial(3, "d = ab")  # lower case is read as upper case
+    assert d.generators == {"D": "AB"} and d.resolution == 3
+
+
+def test_log_must_be_a_boolean():
+    X = sc.full_factorial(2)
+    with pytest.raises(InvalidModelError, match="log='false'"):
+        sc.estimate_effects(X, [1.0, 2.0, 3.0, 4.0], ["A", "B"], log="false")
+
+
+def test_lenth_with_zero_pse_reports_nothing_significant():
+    """More than half the effects exactly zero: PSE = ME = 0 used to make every non-zero
+    effect 'significant'."""
+    L = sc.lenth({"mean": 1.0, "A": 2.0, "B": 0.0, "A*B": 0.0})
+    assert L.pse == 0 and L.me == 0 and L.significant == ()
+
+
+def _fake_runs(monkeypatch):
+    from modal_tbi.studies import factorial
+
+    def run_tasks(tasks, func, **kwargs):
+        return [
+            {"key": t["key"], "value": 2.0 + i, "edge": False, "speed": t["speeds"][0]}
+            for i, t in enumerate(tasks)
+        ]
+
+    monkeypatch.setattr(factorial, "run_tasks", run_tasks)
+
+
+def test_screen_rejects_constant_and_duplicate_factors(monkeypatch):
+    _fake_runs(monkeypatch)
+    v = np.array([280.0, 290.0]) / 3.6
+    ei = sc.Factor("EI", "EI", relative=0.1)
+    cases = [
+        ([ei, sc.Factor("m", "mass_per_length", 1e4, 1e4)], "low and high are equal"),
+        ([ei, sc.Factor("EI2", "EI", relative=0.2)], "already used by factor 'EI'"),
+        ([ei, sc.Factor("EI", "mass_per_length", relative=0.2)], "already used by factor 'EI'"),
+        ([ei, sc.Factor("m", "mass_per_length", "1e4", 2e4)], "finite numbers"),
+        ([ei, sc.Factor("z", "damping_ratio", 0.01, 0.7)], "damping"),
+        ([ei, sc.Factor("x", "colour", relative=0.1)], "use one of"),
+        ([ei, sc.Factor("model", "model", "MF", "mf")], "low and high are equal"),
+        ([ei], "at least 2 factors"),
+    ]
+    for factors, phrase in cases:
+        with pytest.raises(InvalidModelError, match=phrase):
+            sc.screen("erri-d214-10m", "ICE2", factors, v)
+    with pytest.raises(InvalidModelError, match="log"):
+        sc.screen("erri-d214-10m", "ICE2", [ei, sc.Factor("l", "axle_load", 1.0, 2.0)], v, log="no")
+
+
+def test_screen_generated_letters_follow_the_factor_order(monkeypatch):
+    _fake_runs(monkeypatch)
+    v = np.array([280.0]) / 3.6
+    f = [
+        sc.Factor("EI", "EI", relative=0.1),
+        sc.Factor("m", "mass_per_length", relative=0.1),
+        sc.Factor("z", "damping_ratio", 0.01, 0.02),
+        sc.Factor("l", "axle_load", 1.0, 1.2),
+    ]
+    r = sc.screen("erri-d214-10m", "ICE2", f, v, generators="D=ABC")
+    assert r.design.shape == (8, 4) and r.aliases["A"] == ["BCD"]
+    np.testing.assert_array_equal(r.design[:, 3], np.prod(r.design[:, :3], axis=1))
+    with pytest.raises(InvalidModelError, match="the generated ones D"):
+        sc.screen("erri-d214-10m", "ICE2", f, v, generators="E=ABC")
+    with pytest.raises(InvalidModelError, match="at least 3 factors"):
+        sc.screen("erri-d214-10m", "ICE2", f[:2], v, generators="E=ABCD")
+
+
+def test_screening_json_has_no_nan():
+    from modal_tbi.stats.doe import Lenth
+    from modal_tbi.studies.factorial import ScreeningResult
+
+    r = ScreeningResult(
+        names=("A", "B"),
+        design=sc.full_factorial(2),
+        response="acceleration",
+        y=np.array([1.0, 2.0, 3.0, np.nan]),
+        effects={"mean": float("nan"), "A": 1.0, "B": float("inf"), "A*B": 0.0},
+        lenth=Lenth(pse=float("nan"), me=float("nan"), sme=float("nan"), significant=()),
+        aliases={},
+        warnings=(),
+        critical_speeds=np.full(4, 80.0),
+    )
+    import json
+
+    doc = r.to_dict()
+    assert doc["mean"] is None and doc["effects"]["B"] is None and doc["y"][3] is None
+    json.dumps(doc, allow_nan=False)
+
+
+def test_readme_screening_design_runs(tmp_path, monkeypatch):
+    """The design TOML of the README is valid (it used to give E=ABCD with two factors)."""
+    import re
+    from pathlib import Path
+
+    from modal_tbi.studies.factorial import load_design, run_design
+
+    _fake_runs(monkeypatch)
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    block = re.search(r"Design file.*?```toml\n(.*?)```", readme, re.S).group(1)
+    text = "\n".join(line[2:] if line.startswith("  ") else line for line in block.splitlines())
+    f = tmp_path / "design.toml"
+    f.write_text(text)
+    d = load_design(f)
+    r = run_design(d)
+    assert len(d.factors) >= 3 and r.design.shape[1] == len(d.factors)

@@ -578,3 +578,101 @@ def test_missing_and_unsupported_files(tmp_path):
     other.write_text("x")
     with pytest.raises(DataFileError, match=r"\.toml or \.csv"):
         load_train(other)
+
+
+# --- issue 13: one strict schema for train files ---
+
+
+def test_train_toml_rejects_unknown_keys_with_a_suggestion(tmp_path):
+    f = tmp_path / "t.toml"
+    f.write_text("axle_positions_m = [0.0, 3.0]\naxle_load_kN = [100.0, 100.0]\n")
+    with pytest.raises(
+        DataFileError, match="unknown field 'axle_load_kN': did you mean 'axle_loads_kN'"
+    ):
+        train_from_toml(f)
+    f.write_text(
+        "axle_positions_m = [0.0, 3.0]\naxle_loads_kN = [100.0, 100.0]\n"
+        "[[vehicle]]\nn_axles = 2\nwheelset_mas_kg = 1000.0\n"
+    )
+    with pytest.raises(DataFileError, match="did you mean 'wheelset_mass_kg'"):
+        train_from_toml(f)
+    f.write_text(
+        "axle_positions_m = [0.0]\naxle_loads_kN = [100.0]\n[[vehicle]]\nname = 3\nn_axles = 1\n"
+    )
+    with pytest.raises(DataFileError, match="field 'name' = 3 is not text"):
+        train_from_toml(f)
+
+
+def test_catalogue_keys_are_allowed_in_train_files(tmp_path):
+    f = tmp_path / "t.toml"
+    f.write_text(
+        "catalogue_order = 3\naxle_positions_m = [0.0, 3.0]\naxle_loads_kN = [100.0, 120.0]\n"
+        '[[catalogue]]\nname = "x"\nformation = "train_file"\nfile = "t.toml"\n'
+        'description = "d"\n'
+    )
+    assert train_from_toml(f).n_axles == 2
+
+
+def test_every_train_data_file_still_loads():
+    """Every data file read as a user train file (formation train_file) passes the strict
+    schema, and every catalogue name builds."""
+    from modal_tbi.trains.io import catalogue_entries
+
+    files = {
+        e.arguments["file"]
+        for p in DATA_DIR.glob("*.toml")
+        for e in catalogue_entries(p.name)
+        if e.formation == "train_file"
+    }
+    assert files
+    for name in files:
+        assert train_from_toml(DATA_DIR / name).n_axles >= 1
+    for name in CATALOGUE_NAMES:
+        load_train(name)
+
+
+def test_write_train_toml_round_trips_any_text(tmp_path):
+    """Names, sources and notes with quotes, backslashes, control characters, DEL and
+    characters beyond the BMP (json.dumps wrote surrogate pairs TOML rejects)."""
+    t = load_train("regular:3,5,100")
+    odd = 'q"uo\\te\n\ttab \x7f del \x01 caf\u00e9 \U0001f682 train'
+    t2 = Train(odd, t.vehicles, source=odd[::-1], notes=odd)
+    out = write_train_toml(t2, tmp_path / "t.toml")
+    back = train_from_toml(out)
+    assert (back.name, back.source, back.notes) == (odd, odd[::-1], odd)
+    np.testing.assert_array_equal(back.axle_positions, t.axle_positions)
+    np.testing.assert_array_equal(back.axle_loads, t.axle_loads)
+
+
+def test_data_file_reader_names_the_file_for_every_failure(tmp_path, monkeypatch):
+    """Symbolic-link loops, pipes, folders, empty paths and oversized files give one line
+    naming the file, for TOML and CSV alike (they used to end in OSError tracebacks)."""
+    import os
+
+    from modal_tbi import _toml
+
+    os.symlink(tmp_path / "b.csv", tmp_path / "a.csv")
+    os.symlink(tmp_path / "a.csv", tmp_path / "b.csv")
+    with pytest.raises(DataFileError, match="a.csv: is a loop of symbolic links"):
+        train_from_csv(tmp_path / "a.csv")
+    if hasattr(os, "mkfifo"):
+        os.mkfifo(tmp_path / "p.toml")
+        with pytest.raises(DataFileError, match="p.toml: is not a regular file"):
+            train_from_toml(tmp_path / "p.toml")
+    (tmp_path / "d.csv").mkdir()
+    with pytest.raises(DataFileError, match="d.csv: is a folder"):
+        train_from_csv(tmp_path / "d.csv")
+    with pytest.raises(DataFileError, match="empty path"):
+        train_from_toml("")
+    with pytest.raises(DataFileError, match="is not a path"):
+        train_from_csv(3)
+    big = tmp_path / "big.toml"
+    big.write_text("axle_positions_m = [0.0]\naxle_loads_kN = [100.0]\n" + "# pad\n" * 100)
+    monkeypatch.setattr(_toml, "MAX_TOML_BYTES", 64)
+    with pytest.raises(DataFileError, match="big.toml: is .* larger than a data file"):
+        train_from_toml(big)
+    deep = tmp_path / "deep.toml"
+    deep.write_text("axle_positions_m = " + "[" * 5000 + "]" * 5000)
+    monkeypatch.setattr(_toml, "MAX_TOML_BYTES", 2**20)
+    with pytest.raises(DataFileError, match="deep.toml: is nested too deeply"):
+        train_from_toml(deep)
