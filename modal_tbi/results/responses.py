@@ -128,6 +128,14 @@ class TimeResponse:
     max_body_acc: float | None = None
     vehicle_dofs: FloatArray | None = None
 
+    def __repr__(self) -> str:
+        pa, pd = self.peak_acceleration, self.peak_displacement
+        return (
+            f"TimeResponse(bridge={self.bridge!r}, train={self.train!r}, model={self.model!r}, "
+            f"{_kmh(self.speed):g} km/h, {self.t.size} samples, {self.x_obs.size} point(s); "
+            f"max |a| {pa.value:.4g} m/s^2 at x = {pa.x:g} m, max |w| {pd.value * 1e3:.4g} mm)"
+        )
+
     @property
     def peak_acceleration(self) -> Peak:
         """Largest ``|a|`` over the observation points [m/s^2]."""
@@ -143,7 +151,7 @@ class TimeResponse:
         doc = {
             "bridge": self.bridge,
             "train": self.train,
-            "speed_kmh": self.speed * KMH_PER_MS,
+            "speed_kmh": _kmh(self.speed),
             "model": self.model,
             "max_acc_ms2": self.peak_acceleration.value,
             "max_disp_m": self.peak_displacement.value,
@@ -301,11 +309,18 @@ class SweepResult:
     def models(self) -> tuple[str, ...]:
         return tuple(self.results)
 
-    def _get(self, model: str, quantity: str) -> FloatArray:
+    def _model(self, model: str | None) -> str:
+        """`model`, or by default MF when the sweep has it, else its first model."""
+        if model is None:
+            return "MF" if "MF" in self.results else next(iter(self.results))
         if model not in self.results:
             raise InvalidModelError(
                 f"model={model!r} is not in this sweep: it has {', '.join(self.results)}"
             )
+        return model
+
+    def _get(self, model: str | None, quantity: str) -> FloatArray:
+        model = self._model(model)
         if quantity not in ("acceleration", "displacement"):
             raise InvalidModelError(
                 f"quantity={quantity!r} is invalid: use 'acceleration' or 'displacement'"
@@ -313,24 +328,39 @@ class SweepResult:
         return getattr(self.results[model], quantity)
 
     def envelope(
-        self, model: str = "MF", quantity: str = "acceleration", train: str | None = None
+        self, model: str | None = None, quantity: str = "acceleration", train: str | None = None
     ) -> FloatArray:
-        """Maximum over trains (or one `train`) and output points, per speed: (n_speeds,)."""
+        """Maximum over trains (or one `train`) and output points, per speed: (n_speeds,).
+
+        `model` defaults to MF when the sweep has it, else to its first model."""
         y = self._get(model, quantity)
         if train is not None:
+            if train not in self.train_names:
+                raise InvalidModelError(
+                    f"train={train!r} is not in this sweep: it has {', '.join(self.train_names)}"
+                )
             y = y[[self.train_names.index(train)]]
         return y.max(axis=(0, 1))
 
-    def peak(self, model: str = "MF", quantity: str = "acceleration") -> float:
-        """Largest value over speeds, trains and points [m/s^2 or m]."""
+    def peak(self, model: str | None = None, quantity: str = "acceleration") -> float:
+        """Largest value over speeds, trains and points [m/s^2 or m] (model as in `envelope`)."""
         return float(self.envelope(model, quantity).max())
 
     def critical_speed(
-        self, model: str = "MF", quantity: str = "acceleration", train: str | None = None
+        self, model: str | None = None, quantity: str = "acceleration", train: str | None = None
     ) -> float:
         """Speed of the largest envelope value [m/s] (resolution: the speed step)."""
         env = self.envelope(model, quantity, train)
         return float(self.speed[int(np.argmax(env))])
+
+    def __repr__(self) -> str:
+        v = self.speed * KMH_PER_MS
+        peaks = ", ".join(f"{m} {self.peak(m):.4g} m/s^2" for m in self.results)
+        return (
+            f"SweepResult(bridge={self.bridge!r}, train={self.train!r}, "
+            f"{self.speed.size} speeds {v.min():g}-{v.max():g} km/h, {self.x_obs.size} point(s), "
+            f"{self.info.n_modes} modes; peak {peaks})"
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """The `sweep --json` document (km/h, m/s^2, m)."""
@@ -343,7 +373,7 @@ class SweepResult:
                 "max_disp_m": disp.tolist(),
                 "peak_acc_ms2": float(acc.max()),
                 "peak_disp_m": float(disp.max()),
-                "critical_speed_kmh": float(self.speed[int(np.argmax(acc))] * KMH_PER_MS),
+                "critical_speed_kmh": _kmh(self.speed[int(np.argmax(acc))]),
             }
             r = self.results[m]
             if r.min_contact_ratio is not None:
@@ -360,7 +390,7 @@ class SweepResult:
                     d = self.envelope(m, "displacement", name)
                     per[name] = {
                         "peak_acc_ms2": float(a.max()),
-                        "critical_speed_kmh": float(self.speed[int(np.argmax(a))] * KMH_PER_MS),
+                        "critical_speed_kmh": _kmh(self.speed[int(np.argmax(a))]),
                         "peak_disp_m": float(d.max()),
                         "max_acc_ms2": a.tolist(),
                         "max_disp_m": d.tolist(),
@@ -455,6 +485,12 @@ class SweepResult:
         from ..plotting import plot_sweep
 
         return plot_sweep(self, **kwargs)
+
+
+def _kmh(speed: float) -> float:
+    """A speed [m/s] in km/h for documents, rounded to 1e-9 km/h as the speed lists are (no
+    ``307.00000000000006``)."""
+    return round(float(speed) * KMH_PER_MS, 9)
 
 
 def _is_interaction(model: str) -> bool:

@@ -78,3 +78,29 @@ def test_tbi_time_response_round_trip(tmp_path):
     r2 = mt.TimeResponse.from_npz(r.to_npz(tmp_path / "tbi.npz"))
     np.testing.assert_array_equal(r2.vehicle_dofs, r.vehicle_dofs)
     assert r2.min_contact_ratio == r.min_contact_ratio and r2.max_body_acc == r.max_body_acc
+
+
+def test_sweep_defaults_to_its_own_model_and_short_reprs():
+    """A sweep without MF answers peak()/critical_speed()/envelope() for its first model (it
+    used to raise, defaulting to MF); an unknown train is a one-line input error; reprs are one
+    line without arrays; JSON speeds carry no float noise (307.00000000000006)."""
+    import numpy as np
+
+    import modal_tbi as mt
+    from modal_tbi.errors import InvalidModelError
+
+    v = np.array([300.0, 307.0]) / 3.6
+    s = mt.sweep("erri-d214-10m", "ICE2", v, models=("SIM",), n_modes=3)
+    assert s.peak() == s.peak("SIM") and s.critical_speed() == s.critical_speed("SIM")
+    both = mt.sweep("erri-d214-10m", "ICE2", v, models=("SIM", "MF"), n_modes=3)
+    assert both.peak() == both.peak("MF")  # MF stays the default where it is present
+    with pytest.raises(InvalidModelError, match="train='ICE3' is not in this sweep"):
+        s.envelope(train="ICE3")
+    text = repr(s)
+    assert "\n" not in text and "array" not in text and "SIM 19.5" not in text[:10]
+    assert text.startswith("SweepResult(bridge='erri-d214-10m'") and "2 speeds 300-307 km/h" in text
+    r = mt.simulate("erri-d214-10m", "ICE2", 307.0 / 3.6, n_modes=3)
+    assert "\n" not in repr(r) and "307 km/h" in repr(r)
+    assert r.to_dict()["speed_kmh"] == 307.0
+    crit = mt.sweep("erri-d214-10m", "ICE2", v, n_modes=3).to_dict()["results"]["MF"]
+    assert crit["critical_speed_kmh"] in (300.0, 307.0)
