@@ -1,0 +1,90 @@
+"""Docs that run (issue 13): the README's Python blocks and command-line examples are executed
+as written, and the numbers their comments quote are checked.
+
+Blocks are taken from the README text itself, so an example edited there is tested as edited.
+The ``--deck-max`` HSLM-A sweep (minutes) runs only in the slow set; the set-up lines'
+``pip install`` parts are not repeated (the suite runs inside that install).
+"""
+
+from __future__ import annotations
+
+import re
+import shlex
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from modal_tbi.cli import main
+
+README = Path(__file__).resolve().parent.parent / "README.md"
+SLOW_LINES = ("--deck-max",)
+
+
+def _blocks(lang: str) -> list[str]:
+    return re.findall(rf"```{lang}\n(.*?)```", README.read_text(), re.S)
+
+
+def _cli_lines() -> list[str]:
+    lines = []
+    for block in _blocks("sh"):
+        for raw in block.splitlines():
+            cmd = raw.split("#", 1)[0].strip()
+            if "modal-tbi" not in cmd:
+                continue
+            lines.append(cmd[cmd.index("modal-tbi") :])  # drop a leading `pip install . &&`
+    return lines
+
+
+def test_readme_has_examples():
+    """The parser finds the examples (guards the two tests below against testing nothing)."""
+    assert len(_blocks("python")) >= 2
+    assert len(_cli_lines()) >= 10
+
+
+def test_python_blocks_run_and_quoted_numbers_hold(tmp_path, monkeypatch, mplcleanup):
+    """All Python blocks in order, in one namespace; then the quoted numbers: Bryngeån's
+    frequencies [2.051, 8.205, 18.462] Hz, the HSLM-A envelope 70.29 m/s² at 419 km/h."""
+    monkeypatch.chdir(tmp_path)
+    ns: dict = {}
+    for code in _blocks("python"):
+        exec(compile(code, str(README), "exec"), ns)  # noqa: S102 - our own README
+    np.testing.assert_allclose(np.round(ns["modes"].f, 3), [2.051, 8.205, 18.462])
+    assert ns["s"].peak() > 0  # the last block's sweep
+    hslm = ns["mt"].sweep("erri-d214-10m", "HSLM-A", np.arange(140, 421, 1.0) / 3.6)
+    assert round(hslm.peak(), 2) == 70.29 and round(hslm.critical_speed() * 3.6) == 419
+    assert (tmp_path / "sweep.csv").exists()
+
+
+def _run_line(line: str, capsys) -> tuple[int, str]:
+    argv = shlex.split(line)[1:]
+    if "--plot" in argv or "--out" in argv:
+        argv.append("--force")  # rerunning in the same folder must not stop at an existing file
+    rc = main(argv)
+    out, err = capsys.readouterr()
+    assert rc == 0, f"{line}: {err}"
+    return rc, out
+
+
+def test_cli_examples_run(tmp_path, monkeypatch, capsys, mplcleanup):
+    """Every `modal-tbi` line of the README (but the minutes-long deck-max sweep) exits 0 and
+    writes what it says; fit-damping prints the quoted dzeta = 0.60 %."""
+    monkeypatch.chdir(tmp_path)
+    outputs = {}
+    for line in _cli_lines():
+        if any(flag in line for flag in SLOW_LINES):
+            continue
+        outputs[line] = _run_line(line, capsys)[1]
+    for name in ("hslm_a_sweep.png", "modes.png", "history.csv", "history.png", "sweep.nc"):
+        assert (tmp_path / name).stat().st_size > 0, name
+    fit = [out for line, out in outputs.items() if line.startswith("modal-tbi fit-damping")]
+    dz = float(re.search(r"dzeta = ([0-9.]+) %", fit[0]).group(1))
+    assert round(dz, 2) == 0.60
+
+
+@pytest.mark.slow
+def test_cli_deck_max_example_runs(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    for line in _cli_lines():
+        if any(flag in line for flag in SLOW_LINES):
+            _run_line(line, capsys)
