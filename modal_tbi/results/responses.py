@@ -160,7 +160,22 @@ class TimeResponse:
             doc["min_contact_ratio"] = self.min_contact_ratio
             if self.max_body_acc is not None:
                 doc["max_body_acc_ms2"] = self.max_body_acc
+        doc["info"] = _info_doc(self.info)
         return doc
+
+    def to_pandas(self):
+        """The time history as a `pandas.DataFrame`: ``t_s`` and, per output point,
+        ``disp_m@x=...`` and ``acc_ms2@x=...`` (the CSV's columns); run metadata in ``attrs``."""
+        pd = _pandas()
+        cols = {"t_s": self.t}
+        for i, x in enumerate(self.x_obs):
+            cols[f"disp_m@x={x:g}"] = self.displacement[i]
+        for i, x in enumerate(self.x_obs):
+            cols[f"acc_ms2@x={x:g}"] = self.acceleration[i]
+        df = pd.DataFrame(cols)
+        df.attrs.update(bridge=self.bridge, train=self.train, model=self.model)
+        df.attrs.update(speed_kmh=_kmh(self.speed), info=_info_doc(self.info))
+        return df
 
     def to_csv(self, path: str | Path) -> Path:
         """Write the time history: t_s, then disp_m and acc_ms2 at each point."""
@@ -403,7 +418,35 @@ class SweepResult:
             "speeds_kmh": np.round(self.speed * KMH_PER_MS, 9).tolist(),
             "points_m": self.x_obs.tolist(),
             "results": res,
+            "info": _info_doc(self.info),
         }
+
+    def to_pandas(self):
+        """The sweep as a tidy `pandas.DataFrame`: one row per model, train, output point and
+        speed, with ``max_acc_ms2``, ``max_disp_m`` and the times of those maxima; run metadata
+        in ``attrs``."""
+        pd = _pandas()
+        frames = []
+        for m, r in self.results.items():
+            n_tr, n_x, n_v = r.acceleration.shape
+            idx = np.indices((n_tr, n_x, n_v)).reshape(3, -1)
+            frames.append(
+                pd.DataFrame(
+                    {
+                        "model": m,
+                        "train": np.asarray(self.train_names)[idx[0]],
+                        "x_m": self.x_obs[idx[1]],
+                        "speed_kmh": np.round(self.speed[idx[2]] * KMH_PER_MS, 9),
+                        "max_acc_ms2": r.acceleration.ravel(),
+                        "max_disp_m": r.displacement.ravel(),
+                        "t_max_acc_s": r.acceleration_time.ravel(),
+                        "t_max_disp_s": r.displacement_time.ravel(),
+                    }
+                )
+            )
+        df = pd.concat(frames, ignore_index=True)
+        df.attrs.update(bridge=self.bridge, train=self.train, info=_info_doc(self.info))
+        return df
 
     def to_csv(self, path: str | Path) -> Path:
         """One row per speed: speed_kmh, then per model the envelope and per train peaks."""
@@ -485,6 +528,32 @@ class SweepResult:
         from ..plotting import plot_sweep
 
         return plot_sweep(self, **kwargs)
+
+
+def _pandas():
+    try:
+        import pandas as pd
+    except ImportError:  # pragma: no cover - depends on the environment
+        raise MissingDependencyError(
+            "to_pandas needs pandas: pip install 'modal-tbi[pandas]'"
+        ) from None
+    return pd
+
+
+def _info_doc(info: RunInfo) -> dict[str, Any]:
+    """The run metadata every JSON document carries: package version, method, mode set,
+    damping (with the additional part), status and the warnings raised."""
+    return {
+        "version": info.version,
+        "method": info.method,
+        "n_modes": info.n_modes,
+        "f_max_hz": round(info.f_max_hz, 6),
+        "damping_percent": [round(100 * z, 9) for z in info.damping_ratio],
+        "zeta_add_percent": round(100 * info.zeta_add, 9),
+        "success": info.success,
+        "message": info.message,
+        "warnings": list(info.extra.get("warnings", [])),
+    }
 
 
 def _kmh(speed: float) -> float:

@@ -54,7 +54,17 @@ def test_run_json_and_csv(capsys, tmp_path):
     )
     assert rc == 0
     doc = json.loads(out)
-    assert set(doc) == {"bridge", "train", "speed_kmh", "model", "max_acc_ms2", "max_disp_m"}
+    # the keys of issue 2, plus the run metadata of issue 13 ("info", added, not renamed)
+    assert set(doc) == {
+        "bridge",
+        "train",
+        "speed_kmh",
+        "model",
+        "max_acc_ms2",
+        "max_disp_m",
+        "info",
+    }
+    assert doc["info"]["n_modes"] == 3 and doc["info"]["damping_percent"] == [1.0, 1.0, 1.0]
     assert doc["speed_kmh"] == pytest.approx(200.0)
     head = out_csv.read_text().splitlines()[0]
     assert head.startswith("t_s,disp_m@x=5")

@@ -104,3 +104,29 @@ def test_sweep_defaults_to_its_own_model_and_short_reprs():
     assert r.to_dict()["speed_kmh"] == 307.0
     crit = mt.sweep("erri-d214-10m", "ICE2", v, n_modes=3).to_dict()["results"]["MF"]
     assert crit["critical_speed_kmh"] in (300.0, 307.0)
+
+
+def test_documents_carry_run_metadata_and_pandas_export():
+    """Every JSON document carries the run metadata (version, method, modes and cut-off,
+    damping with Δζ, status, warnings); `to_pandas` gives a tidy table whose values are the
+    result's own arrays (issue 13: outputs a user can hand on)."""
+    import numpy as np
+
+    import modal_tbi as mt
+
+    v = np.array([200.0, 250.0, 300.0]) / 3.6
+    s = mt.sweep("erri-d214-10m", "HSLM-A", v, zeta_add=0.005)
+    info = s.to_dict()["info"]
+    assert info["version"] == mt.__version__ and info["method"] == "exact-modal"
+    assert info["n_modes"] == s.info.n_modes and info["zeta_add_percent"] == 0.5
+    assert info["damping_percent"] == [1.5] * s.info.n_modes
+    assert any(w["category"] == "SpeedRangeEdgeWarning" for w in info["warnings"])
+    df = s.to_pandas()
+    assert len(df) == 10 * 1 * 3 and set(df["train"]) == set(s.train_names)
+    a7 = df[(df["train"] == "HSLM-A7")].sort_values("speed_kmh")
+    np.testing.assert_array_equal(a7["max_acc_ms2"].to_numpy(), s.envelope("MF", train="HSLM-A7"))
+    np.testing.assert_allclose(a7["speed_kmh"].to_numpy(), [200.0, 250.0, 300.0])
+    r = mt.simulate("erri-d214-10m", "ICE2", 250 / 3.6)
+    rd = r.to_pandas()
+    np.testing.assert_array_equal(rd["acc_ms2@x=5"].to_numpy(), r.acceleration[0])
+    assert rd.attrs["info"]["n_modes"] == r.info.n_modes and r.to_dict()["info"]["success"]
