@@ -341,6 +341,7 @@ def _cmd_damping_curve(a) -> int:
         executor=a.scheduler,
         workers=a.workers,
         checkpoint=ck,
+        progress=_progress(a),
     )
     if out:
         res.write(out)
@@ -380,6 +381,7 @@ def _cmd_span_sweep(a) -> int:
         mass_per_length=a.mass,
         executor=a.scheduler,
         workers=a.workers,
+        progress=_progress(a),
     )
     if out:
         write_span_rows(rows, out)
@@ -398,6 +400,11 @@ def _cmd_span_sweep(a) -> int:
     return 0
 
 
+def _progress(a) -> bool | None:
+    """Progress bars: off with --quiet, else on when stderr is a terminal (run_tasks decides)."""
+    return False if a.quiet else None
+
+
 def _cmd_screen(a) -> int:
     from ..studies.factorial import load_design, run_design
 
@@ -405,7 +412,7 @@ def _cmd_screen(a) -> int:
     design = load_design(a.design, scheduler=a.scheduler)
     for w in design.warnings:  # said before the runs start, and kept in the result
         print(f"modal-tbi: warning: {w}", file=sys.stderr)
-    r = run_design(design)
+    r = run_design(design, progress=_progress(a))
     if plot:
         from ..plotting import save
 

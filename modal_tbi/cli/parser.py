@@ -184,6 +184,7 @@ def _study_commands(sub) -> None:
         help="run on this dask.distributed scheduler (a 'scheduler' key in the design file is "
         "used only when given here: dask exchanges pickled data)",
     )
+    _quiet_arg(p)
 
 
 def _batch_command(sub, name: str, helptext: str):
@@ -204,7 +205,16 @@ def _batch_command(sub, name: str, helptext: str):
     p.add_argument("--plot", metavar="PNG", help="write a figure")
     p.add_argument("--json", action="store_true", help="print one JSON document on stdout")
     p.add_argument("--force", action="store_true", help="overwrite existing --out/--plot files")
+    _quiet_arg(p)
     return p
+
+
+def _quiet_arg(p) -> None:
+    p.add_argument(
+        "--quiet",
+        action="store_true",
+        help="no progress bar (one is shown on a terminal when tqdm is installed)",
+    )
 
 
 def _batch_commands(sub) -> None:

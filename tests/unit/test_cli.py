@@ -503,3 +503,25 @@ def test_warnings_are_one_line_at_the_command_line(capsys, monkeypatch):
         assert main(["bridges"]) == 0
     assert capsys.readouterr().err == "modal-tbi: warning: first part second\n"
     assert warnings.formatwarning is before
+
+
+def test_quiet_flag_turns_progress_off(monkeypatch, capsys):
+    """Batch commands show a progress bar on a terminal (run_tasks decides: progress=None) and
+    none with --quiet (progress=False); the flag reaches the study call."""
+    import modal_tbi.studies.span_sweep as span_module
+
+    seen = []
+
+    def fake_span_sweep(spans, **kwargs):
+        seen.append(kwargs["progress"])
+        return [{"span_m": 8.0, "f1_hz": 12.0, "train": "ICE2", "MF_peak_acc_ms2": 1.0}]
+
+    monkeypatch.setattr(span_module, "span_sweep", fake_span_sweep)
+    assert main(["span-sweep", "--spans", "8", "--models", "MF", "--json"]) == 0
+    assert main(["span-sweep", "--spans", "8", "--models", "MF", "--json", "--quiet"]) == 0
+    capsys.readouterr()
+    assert seen == [None, False]
+    from modal_tbi.cli.parser import build_parser
+
+    for argv in (["damping-curve", "--quiet"], ["screen", "d.toml", "--quiet"]):
+        assert build_parser().parse_args(argv).quiet is True
