@@ -446,6 +446,10 @@ def _run(tasks, func, executor, workers, ck, lock, progress) -> list[dict[str, A
     return [done[t["key"]] for t in tasks]
 
 
+#: how long to wait for a dask scheduler before giving up [s]
+SCHEDULER_TIMEOUT_S = 5.0
+
+
 def _dask_executor(address: str):
     try:
         from distributed import Client
@@ -453,7 +457,14 @@ def _dask_executor(address: str):
         raise MissingDependencyError(
             f"scheduler={address!r} needs dask.distributed: pip install 'modal-tbi[dist]'"
         ) from None
-    client = Client(address)
+    try:
+        client = Client(address, timeout=SCHEDULER_TIMEOUT_S)
+    except (OSError, TimeoutError, ValueError) as exc:  # unreachable, refused, malformed
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise InvalidModelError(
+            f"scheduler={address!r} is invalid: cannot connect within {SCHEDULER_TIMEOUT_S:g} s "
+            f"({reason}): check the address and that the scheduler is running"
+        ) from None
 
     class _Exec:
         def __init__(self, c):

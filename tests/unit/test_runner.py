@@ -247,3 +247,24 @@ def _wait(cond, timeout):
 def test_bad_worker_count_is_one_line(workers):
     with pytest.raises(InvalidModelError, match="workers="):
         run_tasks(_tasks(1), square, workers=workers, progress=False)
+
+
+def test_unreachable_scheduler_is_one_line_input_error(monkeypatch):
+    """A dask scheduler that does not answer gives one line naming the address and the fix
+    within the timeout (it used to wait 30 s and end in a traceback)."""
+    import time
+
+    import pytest
+
+    pytest.importorskip("distributed")
+    from modal_tbi.errors import InvalidModelError
+    from modal_tbi.studies import runner
+
+    monkeypatch.setattr(runner, "SCHEDULER_TIMEOUT_S", 1.0)
+    t0 = time.perf_counter()
+    with pytest.raises(InvalidModelError) as exc:
+        runner.run_tasks([{"key": "a"}], dict, executor="tcp://127.0.0.1:9", progress=False)
+    assert time.perf_counter() - t0 < 15
+    msg = str(exc.value)
+    assert msg.startswith("scheduler='tcp://127.0.0.1:9' is invalid: cannot connect within 1 s")
+    assert "\n" not in msg
