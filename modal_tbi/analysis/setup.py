@@ -230,7 +230,8 @@ def input_warnings(
             records,
             PlausibilityWarning,
             f"speed={fast:.4g} m/s ({fast * KMH_PER_MS:.4g} km/h) is above "
-            f"{MAX_PLAUSIBLE_SPEED:g} m/s: speeds are in m/s in the API; pass "
-            "speed_kmh * modal_tbi.units.KMH",
+            f"{MAX_PLAUSIBLE_SPEED:g} m/s ({MAX_PLAUSIBLE_SPEED * KMH_PER_MS:g} km/h), implausible for "
+            "rail traffic: check the unit (the command line takes km/h; the API takes m/s, pass "
+            "speed_kmh * modal_tbi.units.KMH)",
         )
     return records
