@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.speeds import parse_range, parse_speeds
-from ..errors import MissingDependencyError, bad_value
+from ..errors import InvalidModelError, MissingDependencyError, bad_value
 from ..units import KMH, KMH_PER_MS
 
 
@@ -40,6 +40,7 @@ RUN_FORMATS = (".csv", ".json", ".npz")
 SWEEP_FORMATS = (".json", ".csv", ".npz", ".nc")
 CURVE_FORMATS = (".csv", ".json", ".nc")
 SPAN_FORMATS = (".csv", ".json")
+FIT_FORMATS = (".json", ".csv")
 
 
 def _check_out(
@@ -280,6 +281,8 @@ def _cmd_sweep(a) -> int:
 def _cmd_fit_damping(a) -> int:
     from ..studies.damping_fit import fit_additional_damping
 
+    out = _check_out(a.out, a.force, "--out", FIT_FORMATS)
+    plot = _check_out(a.plot, a.force, "--plot")
     f = fit_additional_damping(
         _check_source(a.bridge, "bridge"),
         _check_source(a.train, "train"),
@@ -289,6 +292,12 @@ def _cmd_fit_damping(a) -> int:
         n_modes=a.n_modes,
         fmax=a.fmax,
     )
+    if out:
+        f.write(out)
+    if plot:
+        from ..plotting import plot_damping_fit, save
+
+        save(plot_damping_fit(f), plot)
     if a.json:
         print(json.dumps(f.to_dict()))
         return 0
@@ -405,6 +414,20 @@ def _progress(a) -> bool | None:
     return False if a.quiet else None
 
 
+def _contact_runs(r) -> str:
+    """'n of N' runs that lost contact, which ones, and whether effects exist without them."""
+    text = f"{r.n_contact_loss} of {len(r.y)}"
+    if not r.n_contact_loss:
+        return text
+    runs = ", ".join(str(i) for i in np.nonzero(r.contact_loss)[0])
+    text += f" (run(s) {runs}: responses invalid; "
+    try:
+        r.effects_without_contact_loss()
+    except InvalidModelError:
+        return text + "too few runs left to estimate the effects without them)"
+    return text + "effects without them: --json key effects_without_contact_loss)"
+
+
 def _cmd_screen(a) -> int:
     from ..studies.factorial import load_design, run_design
 
@@ -424,6 +447,8 @@ def _cmd_screen(a) -> int:
         f"{len(r.y)} runs, response: {r.response} (max over the speed range), mean {r.effects['mean']:.4g}"
     )
     print(f"  Lenth PSE = {r.lenth.pse:.3g}, ME = {r.lenth.me:.3g}, SME = {r.lenth.sme:.3g}")
+    if r.contact_loss is not None:
+        print(f"  runs that lost wheel-rail contact: {_contact_runs(r)}")
     for k, v in sorted(
         ((k, v) for k, v in r.effects.items() if k != "mean"), key=lambda kv: -abs(kv[1])
     ):

@@ -170,7 +170,12 @@ def _study_commands(sub) -> None:
         help="ERRI D214 highest peak (default), one value per resonance order, or least squares",
     )
     _mode_args(p)
+    p.add_argument(
+        "--out", metavar="FILE", help="write the fit (.json: the --json document; .csv: per speed)"
+    )
+    p.add_argument("--plot", metavar="PNG", help="write a figure of the fitted envelopes")
     p.add_argument("--json", action="store_true", help="print one JSON document on stdout")
+    p.add_argument("--force", action="store_true", help="overwrite existing --out/--plot files")
 
     p = sub.add_parser("screen", help="two-level factorial screening of a train-bridge system")
     p.add_argument("design", help="design TOML file (see README)")

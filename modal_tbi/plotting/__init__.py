@@ -4,13 +4,14 @@ Every function accepts an optional `ax`, returns the Axes, never calls ``plt.sho
 writes files (`save` is for the command line); units for display come from `units.QUANTITIES`.
 
 - `responses`: sweep envelopes with the EN limits, time histories, mode shapes;
-- `studies`: the additional-damping curve, factorial effects, span sweeps.
+- `studies`: the additional-damping fit and curve, factorial effects, span sweeps.
 """
 
 from .base import save
 from .responses import plot_modes, plot_passage, plot_sweep, plot_time_response
 from .studies import (
     plot_damping_curve,
+    plot_damping_fit,
     plot_half_normal,
     plot_interaction,
     plot_marginal_means,
@@ -20,6 +21,7 @@ from .studies import (
 
 __all__ = [
     "plot_damping_curve",
+    "plot_damping_fit",
     "plot_half_normal",
     "plot_interaction",
     "plot_marginal_means",

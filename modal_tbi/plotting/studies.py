@@ -1,4 +1,4 @@
-"""Figures of studies: the additional-damping curve, factorial effects, span sweeps."""
+"""Figures of studies: additional-damping fits and curve, factorial effects, span sweeps."""
 
 from __future__ import annotations
 
@@ -10,8 +10,63 @@ from scipy import stats
 from ..codes.en1990_a2 import ACC_LIMIT_BALLASTED, ACC_LIMIT_DIRECT_FASTENED
 from ..codes.en1991_2 import additional_damping_percent
 from ..stats.doe import half_normal_scores
+from ..units import QUANTITIES
 from .base import axes as _axes
 from .base import label as _label
+
+
+def plot_damping_fit(fit, *, ax=None, **line_kwargs: Any):
+    """The additional-damping fit: TBI, MF (zeta) and MF (zeta + dzeta) envelopes vs speed.
+
+    Speeds at which the interaction model lost wheel-rail contact (where its peaks, hence
+    dzeta, are invalid) are marked with crosses on the TBI curve.  The lines carry the gids
+    ``"tbi"``, ``"mf"``, ``"mf_fitted"`` (and ``"contact_loss"`` for the markers).
+
+    Parameters
+    ----------
+    fit : DampingFit
+        Result of `modal_tbi.studies.damping_fit.fit_additional_damping`.
+    ax : matplotlib Axes, optional
+        Axes to draw in.
+    **line_kwargs
+        Passed to the three curves.
+    """
+    ax = _axes(ax)
+    vf = QUANTITIES["speed"][3]
+    yf = QUANTITIES["acceleration"][3]
+    v = np.asarray(fit.speeds) * vf
+    dz = fit.delta_zeta_percent
+    z = 100.0 * fit.zeta
+    fitted = f"MF, ζ + Δζ = {z + dz:.3g} %" if np.isfinite(dz) else "MF, ζ + Δζ (no fit)"
+    for key, y, style, lab in (
+        ("tbi", fit.envelope_tbi, "-", f"{fit.model} (interaction)"),
+        ("mf", fit.envelope_mf, ":", f"MF, ζ = {z:.3g} %"),
+        ("mf_fitted", fit.envelope_fitted, "--", fitted),
+    ):
+        ax.plot(v, np.asarray(y) * yf, style, lw=1.6, label=lab, gid=key, **line_kwargs)
+    lost = fit.contact_loss_speeds_kmh()
+    if lost:
+        sel = np.isin(np.round(np.asarray(fit.speeds) * vf, 9), lost)
+        ax.plot(
+            v[sel],
+            np.asarray(fit.envelope_tbi)[sel] * yf,
+            "x",
+            color="r",
+            ms=7,
+            label=f"loss of contact ({len(lost)} speed(s))",
+            gid="contact_loss",
+        )
+    ax.set_xlabel(_label("speed"))
+    ax.set_ylabel(_label("acceleration"))
+    dz_text = f"Δζ = {dz:.3g} %" if np.isfinite(dz) else "no Δζ (excluded)"
+    ax.set_title(
+        f"{fit.bridge} / {fit.train}: MF + Δζ vs {fit.model} ({fit.criterion})\n"
+        f"ζ = {z:.3g} %, {dz_text}",
+        fontsize=10,
+    )
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return ax
 
 
 def plot_damping_curve(curve, *, x: str = "span", ax=None, **kwargs: Any):

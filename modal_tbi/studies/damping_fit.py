@@ -19,13 +19,17 @@ the exact MF solver, so a fit costs little more than the TBI sweep.
 
 from __future__ import annotations
 
+import csv
+import json
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import optimize
 
+from .._version import __version__
 from ..analysis import sweep
 from ..bridges import Bridge, load_bridge
 from ..codes.erri_d214 import band_speeds
@@ -96,6 +100,14 @@ class DampingFit:
         Those cases (train, speed_kmh, axle, x_m, min_contact_ratio).
     min_contact_ratio : float or None
         Minimum over the band of contact force / static axle load [-] (None if not swept).
+    bridge, train : str
+        Names of the bridge and the train.
+    n_modes : int or None
+        Number of modes of the MF and TBI sweeps (None when not recorded).
+    f_max_hz : float
+        Highest natural frequency included [Hz] (nan when not recorded).
+    version : str
+        `modal_tbi` version that computed the fit.
     """
 
     delta_zeta: float
@@ -123,6 +135,11 @@ class DampingFit:
     contact_loss: bool | None = None
     contact_loss_events: tuple = ()
     min_contact_ratio: float | None = None
+    bridge: str = ""
+    train: str = ""
+    n_modes: int | None = None
+    f_max_hz: float = float("nan")
+    version: str = ""
 
     @property
     def delta_zeta_percent(self) -> float:
@@ -152,6 +169,18 @@ class DampingFit:
             "contact_loss_events": [dict(e) for e in self.contact_loss_events],
             "min_contact_ratio": _num(self.min_contact_ratio),
         }
+        doc.update(
+            {
+                "bridge": self.bridge,
+                "train": self.train,
+                "speeds_kmh": np.round(self.speeds * KMH_PER_MS, 9).tolist(),
+                "envelope_tbi_ms2": _nums(self.envelope_tbi),
+                "envelope_mf_ms2": _nums(self.envelope_mf),
+                "envelope_fitted_ms2": _nums(self.envelope_fitted),
+                "contact_loss_speeds_kmh": self.contact_loss_speeds_kmh(),
+                "info": self._info(),
+            }
+        )
         if self.criterion == "per-resonance":
             doc["per_resonance"] = [
                 {
@@ -168,9 +197,82 @@ class DampingFit:
             ]
         return doc
 
+    def _info(self) -> dict:
+        """Run metadata (as the ``info`` of the sweep documents)."""
+        return {
+            "version": self.version,
+            "bridge": self.bridge,
+            "train": self.train,
+            "model": self.model,
+            "criterion": self.criterion,
+            "n_modes": self.n_modes,
+            "f_max_hz": _num(round(self.f_max_hz, 6)),
+            "zeta_percent": round(100.0 * self.zeta, 9),
+            "delta_zeta_percent": _num(self.delta_zeta_percent),
+        }
+
+    def contact_loss_speeds_kmh(self) -> list[float]:
+        """The speeds of the band at which the interaction model lost contact [km/h]."""
+        return sorted({round(float(e["speed_kmh"]), 9) for e in self.contact_loss_events})
+
+    def to_csv(self, path: str | Path) -> Path:
+        """One row per speed: speed_kmh, the TBI, MF (zeta) and fitted MF (zeta + dzeta) peak
+        accelerations [m/s^2] (empty where there is no fit), whether contact was lost at that
+        speed, then the run metadata (constant columns: version, bridge, train, model,
+        criterion, zeta and dzeta [%], n_modes)."""
+        p = Path(path)
+        lost = set(self.contact_loss_speeds_kmh())
+        info = self._info()
+        meta_keys = ("version", "bridge", "train", "model", "criterion")
+        meta_keys += ("zeta_percent", "delta_zeta_percent", "n_modes")
+        meta = [
+            "" if info[k] is None else f"{info[k]:.6g}" if isinstance(info[k], float) else info[k]
+            for k in meta_keys
+        ]
+        cols = ["speed_kmh", f"{self.model}_max_acc_ms2", "MF_max_acc_ms2"]
+        cols += ["MF_fitted_max_acc_ms2", "contact_loss", *meta_keys]
+        with p.open("w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(cols)
+            for i, v in enumerate(self.speeds):
+                kmh = round(float(v) * KMH_PER_MS, 9)
+                row = [f"{kmh:.10g}"]
+                row += [_fmt(a[i]) for a in (self.envelope_tbi, self.envelope_mf)]
+                row += [_fmt(self.envelope_fitted[i])]
+                cl = "" if self.contact_loss is None else str(kmh in lost).lower()
+                w.writerow([*row, cl, *meta])
+        return p
+
+    def write(self, path: str | Path) -> Path:
+        """Write by extension: ``.json`` (the `to_dict` document) or ``.csv`` (`to_csv`)."""
+        p = Path(path)
+        suf = p.suffix.lower()
+        if suf == ".json":
+            p.write_text(json.dumps(self.to_dict(), indent=2))
+            return p
+        if suf == ".csv":
+            return self.to_csv(p)
+        raise bad_value("out", str(path), "use a .json or .csv file")
+
+    def plot(self, **kwargs):
+        """TBI, MF and fitted MF envelopes vs speed (delegates to
+        `plotting.plot_damping_fit`)."""
+        from ..plotting import plot_damping_fit
+
+        return plot_damping_fit(self, **kwargs)
+
 
 def _num(x: float) -> float | None:
     return None if x is None or not math.isfinite(x) else float(x)
+
+
+def _nums(a: FloatArray) -> list[float | None]:
+    return [_num(float(x)) for x in a]
+
+
+def _fmt(x: float) -> str:
+    """A CSV value: 10 significant digits, empty when not finite."""
+    return f"{x:.10g}" if math.isfinite(x) else ""
 
 
 def _nearest_order(v: float, d: float, f1: float) -> tuple[int, float]:
@@ -486,4 +588,9 @@ def fit_additional_damping(
         contact_loss=None if events is None else bool(events),
         contact_loss_events=() if events is None else events,
         min_contact_ratio=None if not math.isfinite(cmin) else cmin,
+        bridge=br.name,
+        train=tr.name,
+        n_modes=int(ms.n_modes),
+        f_max_hz=float(ms.f.max()),
+        version=__version__,
     )
