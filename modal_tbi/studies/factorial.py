@@ -8,10 +8,12 @@ responses.
 
 from __future__ import annotations
 
+import csv
 import dataclasses as dc
 import math
 import os
 import re
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,11 +27,18 @@ from ..analysis import sweep
 from ..analysis.speeds import parse_speeds
 from ..bridges import catalogue_bridges, load_bridge
 from ..codes.erri_d214 import SPEED_BAND_KMH
-from ..errors import DataFileError, InvalidModelError, bad_value, closest_name
+from ..errors import (
+    ContactLossWarning,
+    DataFileError,
+    InvalidModelError,
+    bad_value,
+    closest_name,
+)
 from ..solvers.load_models import MODELS
 from ..stats.doe import (
     LETTERS,
     Lenth,
+    effect_columns,
     estimate_effects,
     fractional_factorial,
     full_factorial,
@@ -81,8 +90,13 @@ class Factor:
     relative: float | None = None
 
 
-def _apply(task: dict) -> float:
-    """One run of a screening design (in a worker): build the variant, sweep, respond."""
+def _apply(task: dict) -> dict:
+    """One run of a screening design (in a worker): build the variant, sweep, respond.
+
+    The row holds the response (``value``), the speed of the maximum, whether it sits at the
+    edge of the range, and the contact record of the run's load model: ``contact_loss`` (a
+    tensile wheel-rail force at some speed; always False for MF) and ``min_contact_ratio``
+    (minimum contact force / static axle load over the speeds; None for MF)."""
     bridge = load_bridge(task["bridge"])
     train = load_train(task["train"])
     model = task["model"]
@@ -119,7 +133,9 @@ def _apply(task: dict) -> float:
         train = Train(train.name, tuple(vehicles), train.source)
     speeds = np.asarray(task["speeds"], dtype=float)
     models = ("MF", model) if task["response"] == "reduction" and model != "MF" else (model,)
-    r = sweep(bridge, train, speeds, models=models, workers=1)
+    with warnings.catch_warnings():  # recorded per run below; `screen` warns once for all runs
+        warnings.simplefilter("ignore", ContactLossWarning)
+        r = sweep(bridge, train, speeds, models=models, workers=1)
     q = "displacement" if task["response"] == "displacement" else "acceleration"
     env = r.envelope(model, q)
     i = int(np.argmax(env))
@@ -128,11 +144,15 @@ def _apply(task: dict) -> float:
         value = 1.0 - r.peak(model) / r.peak("MF") if model != "MF" else 0.0
     else:
         value = float(env.max())
+    ms = r.results[model]
+    cmin = None if ms.min_contact_ratio is None else float(ms.min_contact_ratio.min())
     return {
         "key": task["key"],
         "value": float(value),
         "edge": bool(edge),
         "speed": float(speeds[i]),
+        "contact_loss": bool(ms.contact_loss),
+        "min_contact_ratio": cmin,
     }
 
 
@@ -149,7 +169,37 @@ def _finite(value: Any) -> Any:
 
 @dataclass(frozen=True, eq=False)
 class ScreeningResult:
-    """Design, responses and effects of a screening run."""
+    """Design, responses and effects of a screening run.
+
+    Attributes
+    ----------
+    names : tuple of str
+        Factor names (A, B, C, ... in this order).
+    design : ndarray, shape (n_runs, k)
+        Coded levels (-1 low, +1 high), one row per run.
+    response : str
+        ``"acceleration"``, ``"displacement"`` or ``"reduction"``.
+    y : ndarray, shape (n_runs,)
+        Response of each run (maximum over the speed range) [m/s^2, m or -].
+    effects : dict of str to float
+        ``"mean"`` and the effects of the factors and interactions (difference of means).
+    lenth : Lenth
+        Lenth's PSE, ME and SME of those effects, and the significant ones.
+    aliases : dict
+        Two-factor aliases of a fractional design (empty for a full one).
+    warnings : tuple of str
+        Notes made while reading the design and running it.
+    critical_speeds : ndarray, shape (n_runs,)
+        Speed of each run's maximum [m/s].
+    contact_loss : ndarray of bool, shape (n_runs,), or None
+        True where the run's load model lost wheel-rail contact (a tensile contact force) at
+        some speed: its response there is invalid.  False for MF runs (no contact model);
+        None when not recorded.
+    min_contact_ratio : ndarray, shape (n_runs,), or None
+        Minimum over the speeds of contact force / static axle load [-]; nan for MF runs.
+    log : bool
+        True when the effects are those of ln(y).
+    """
 
     names: tuple[str, ...]
     design: FloatArray
@@ -160,31 +210,154 @@ class ScreeningResult:
     aliases: dict[str, list[str]]
     warnings: tuple[str, ...]
     critical_speeds: FloatArray
+    contact_loss: NDArray[np.bool_] | None = None
+    min_contact_ratio: FloatArray | None = None
+    log: bool = False
+
+    @property
+    def runs_ok(self) -> NDArray[np.bool_]:
+        """True for the runs that kept wheel-rail contact (all runs when not recorded)."""
+        if self.contact_loss is None:
+            return np.ones(len(self.y), dtype=bool)
+        return ~np.asarray(self.contact_loss, dtype=bool)
+
+    @property
+    def n_contact_loss(self) -> int:
+        """Number of runs that lost wheel-rail contact."""
+        return int((~self.runs_ok).sum())
+
+    def effects_without_contact_loss(self) -> dict[str, float]:
+        """The effects estimated without the runs that lost wheel-rail contact.
+
+        The same effects as `effects` (same names and interaction order, on ln(y) when `log`),
+        fitted by least squares of the +-1 regression model
+        ``y = mean + sum(effect / 2) x_i + sum(interaction / 2) x_i x_j + ...`` on the
+        remaining runs: with runs missing the design is no longer balanced, so differences of
+        means would mix the effects; on the complete design the two coincide (`effects` is
+        returned as it is when no run lost contact).  Aliased effects of a fraction (identical
+        contrast columns) are fitted once and share the estimate, as in `effects`.  Lenth's
+        method assumes independent effects of equal variance, which an unbalanced fit only
+        approximates.
+
+        Raises
+        ------
+        InvalidModelError
+            When the remaining runs cannot separate the effects (too few runs, or a factor
+            left at one level): screen with lower interaction order (``max_order=1``), other
+            levels or more runs.
+        """
+        ok = self.runs_ok
+        if ok.all():
+            return dict(self.effects)
+        names = [k for k in self.effects if k != "mean"]
+        return _least_squares_effects(self.design, self.y, self.names, names, ok, self.log)
 
     def to_dict(self) -> dict:
         """The `screen --json` document (standard JSON: a non-finite number is ``null``)."""
-        return _finite(
-            {
-                "effects": {k: v for k, v in self.effects.items() if k != "mean"},
-                "mean": self.effects["mean"],
-                "lenth_pse": self.lenth.pse,
-                "margin_of_error": self.lenth.me,
-                "simultaneous_margin_of_error": self.lenth.sme,
-                "significant": list(self.lenth.significant),
-                "factors": list(self.names),
-                "response": self.response,
-                "design": self.design.astype(int).tolist(),
-                "y": self.y.tolist(),
-                "critical_speeds_kmh": (self.critical_speeds * KMH_PER_MS).tolist(),
-                "aliases": self.aliases,
-                "warnings": list(self.warnings),
-            }
-        )
+        doc = {
+            "effects": {k: v for k, v in self.effects.items() if k != "mean"},
+            "mean": self.effects["mean"],
+            "lenth_pse": self.lenth.pse,
+            "margin_of_error": self.lenth.me,
+            "simultaneous_margin_of_error": self.lenth.sme,
+            "significant": list(self.lenth.significant),
+            "factors": list(self.names),
+            "response": self.response,
+            "design": self.design.astype(int).tolist(),
+            "y": self.y.tolist(),
+            "critical_speeds_kmh": (self.critical_speeds * KMH_PER_MS).tolist(),
+            "aliases": self.aliases,
+            "warnings": list(self.warnings),
+            "contact_loss": None if self.contact_loss is None else self.contact_loss.tolist(),
+            "min_contact_ratio": (
+                None if self.min_contact_ratio is None else self.min_contact_ratio.tolist()
+            ),
+            "n_contact_loss": self.n_contact_loss,
+        }
+        if self.n_contact_loss:
+            try:
+                doc["effects_without_contact_loss"] = self.effects_without_contact_loss()
+            except InvalidModelError:  # said in the warnings
+                doc["effects_without_contact_loss"] = None
+        return _finite(doc)
+
+    def to_csv(self, path: str | Path) -> Path:
+        """One row per run: run, the coded level of each factor, y, the critical speed
+        [km/h], contact_loss and min_contact_ratio (empty where not recorded)."""
+        p = Path(path)
+        cl = [None] * len(self.y) if self.contact_loss is None else self.contact_loss.tolist()
+        cr = [None] * len(self.y) if self.min_contact_ratio is None else self.min_contact_ratio
+        with p.open("w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(
+                ["run", *self.names, "y", "critical_speed_kmh", "contact_loss", "min_contact_ratio"]
+            )
+            for i, row in enumerate(self.design.astype(int)):
+                c = "" if cr[i] is None or not math.isfinite(cr[i]) else f"{cr[i]:.6g}"
+                w.writerow(
+                    [
+                        i,
+                        *row.tolist(),
+                        f"{self.y[i]:.10g}",
+                        f"{self.critical_speeds[i] * KMH_PER_MS:.6g}",
+                        "" if cl[i] is None else str(bool(cl[i])).lower(),
+                        c,
+                    ]
+                )
+        return p
 
     def plot(self, **kwargs):
         from ..plotting import plot_half_normal
 
         return plot_half_normal(self.effects, lenth=self.lenth, **kwargs)
+
+
+def _alias_groups(C: FloatArray) -> tuple[list[int], list[int], FloatArray]:
+    """Columns of `C` equal up to sign share one estimate: (representative columns, the
+    representative of each column as an index into them, the sign of each column)."""
+    reps: list[int] = []
+    which, sign = [], []
+    for j in range(C.shape[1]):
+        for r, i in enumerate(reps):
+            if np.array_equal(C[:, j], C[:, i]) or np.array_equal(C[:, j], -C[:, i]):
+                which.append(r)
+                sign.append(1.0 if np.array_equal(C[:, j], C[:, i]) else -1.0)
+                break
+        else:
+            reps.append(j)
+            which.append(len(reps) - 1)
+            sign.append(1.0)
+    return reps, which, np.array(sign)
+
+
+def _least_squares_effects(design, y, factors, effect_names, runs, log) -> dict[str, float]:
+    """Least-squares fit of the +-1 regression model on the `runs` (mask) of a design:
+    ``{"mean", effect: 2 * coefficient}`` (see `ScreeningResult.effects_without_contact_loss`)."""
+    X = np.asarray(design, dtype=float)
+    Y = np.log(np.asarray(y, dtype=float)) if log else np.asarray(y, dtype=float)
+    order = max(len(n.split("*")) for n in effect_names)
+    cols = effect_columns(X, list(factors), order)
+    C = np.column_stack([cols[n] for n in effect_names])
+    reps, which, sign = _alias_groups(C)
+    A = np.column_stack([np.ones(len(X)), C[:, reps]])[runs]
+    n_ok, n_par = int(np.sum(runs)), A.shape[1]
+    if n_ok < n_par or np.linalg.matrix_rank(A) < n_par:
+        raise bad_value(
+            "effects_without_contact_loss",
+            f"{n_ok} of {len(X)} runs",
+            f"the runs that kept contact cannot separate the mean and {n_par - 1} effect(s) "
+            f"(up to order {order}): screen with max_order=1, other levels or more runs",
+        )
+    Yok = Y[runs]
+    if not np.all(np.isfinite(Yok)):
+        raise bad_value(
+            "y", short_repr(Yok.tolist()), "a run that kept contact has no finite response"
+        )
+    beta = np.linalg.lstsq(A, Yok, rcond=None)[0]
+    out = {"mean": float(beta[0])}
+    for j, n in enumerate(effect_names):
+        out[n] = float(2.0 * sign[j] * beta[1 + which[j]])
+    return out
 
 
 def _design(k: int, generators: Mapping[str, str] | str | None) -> tuple[FloatArray, dict]:
@@ -420,6 +593,38 @@ def _edge_warnings(rows: list[dict]) -> tuple[str, ...]:
     )
 
 
+def _contact_record(rows: list[dict], X, y, names, effects: dict, log: bool) -> tuple:
+    """Per run (flags, minimum contact ratios); when runs lost contact, one
+    `ContactLossWarning` names how many and says whether the effects can be estimated
+    without them (the flags are the record: the note is not added to the result's
+    ``warnings``, which hold the design and speed-range notes)."""
+    flags = np.array([bool(r.get("contact_loss", False)) for r in rows], dtype=bool)
+    ratios = np.array(
+        [np.nan if r.get("min_contact_ratio") is None else r["min_contact_ratio"] for r in rows],
+        dtype=float,
+    )
+    n = int(flags.sum())
+    if not n:
+        return flags, ratios
+    runs = ", ".join(str(i) for i in np.nonzero(flags)[0])
+    try:
+        effect_names = [k for k in effects if k != "mean"]
+        _least_squares_effects(X, y, names, effect_names, ~flags, log)
+        refit = (
+            "ScreeningResult.effects_without_contact_loss() estimates the effects without "
+            "them (least squares)"
+        )
+    except InvalidModelError as exc:
+        reason = str(exc).split(" is invalid: ", 1)[-1]
+        refit = f"the effects cannot be estimated without them: {reason}"
+    note = (
+        f"{n} of {len(rows)} runs lost wheel-rail contact (run(s) {runs}; min F/P = "
+        f"{np.nanmin(ratios):.3f}): their responses are invalid; {refit}"
+    )
+    warnings.warn(note, ContactLossWarning, stacklevel=3)
+    return flags, ratios
+
+
 def screen(
     bridge,
     train,
@@ -436,7 +641,10 @@ def screen(
     """Run a two-level (fractional) factorial design on a train-bridge system.
 
     The response of a run is its maximum over `speeds` (a global effect); a warning is
-    recorded when a maximum sits at the edge of the speed range.
+    recorded when a maximum sits at the edge of the speed range.  Interaction models may lose
+    wheel-rail contact: every run records it (`ScreeningResult.contact_loss`,
+    ``min_contact_ratio``), one `ContactLossWarning` names how many runs did, and
+    `ScreeningResult.effects_without_contact_loss` refits the effects without them.
     """
     if response not in RESPONSES:
         raise bad_value("response", response, f"use one of {', '.join(RESPONSES)}")
@@ -486,6 +694,7 @@ def screen(
             "Lenth's PSE is 0 (more than half the effects are exactly zero): significance "
             "cannot be judged, none is reported significant",
         )
+    flags, ratios = _contact_record(rows, X, y, names, eff, log)
     return ScreeningResult(
         names=names,
         design=X,
@@ -496,6 +705,9 @@ def screen(
         aliases=aliases,
         warnings=notes,
         critical_speeds=np.array([r["speed"] for r in rows]),
+        contact_loss=flags,
+        min_contact_ratio=ratios,
+        log=bool(log),
     )
 
 
