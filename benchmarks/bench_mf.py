@@ -29,6 +29,11 @@ Prints ONE JSON document on stdout (progress goes to stderr):
   ours (``ours_t_per_run_s`` = best full-sweep time / (n_trains x n_speeds)), and the peaks
   with ``modal_tbi.sweep`` at the same speeds (max relative difference).
 
+* ``deck_max``: the maximum over a 51-point deck grid per bridge: ``deck_max="envelope"``
+  against the midspan sweep (time, peak traced memory; the deck maximum and where it is), and
+  ``deck_max=True`` (every point searched) against the envelope search on a subset (HSLM-A1
+  and A7, ~20 speeds), whose envelopes and positions must agree.
+
 ``--tiny`` (the CI variant, a few seconds): 3 trains (HSLM-A1..A3), 21 speeds, and the
 baselines on HSLM-A1 at 2 speeds per bridge.
 """
@@ -42,6 +47,7 @@ import platform
 import statistics
 import subprocess
 import time
+import tracemalloc
 from pathlib import Path
 
 import numpy as np
@@ -114,6 +120,57 @@ def time_sweep(bridge: str, trains, speeds: np.ndarray, repeat: int):
         res = modal_tbi.sweep(bridge, trains, speeds)
         times.append(time.perf_counter() - t0)
     return res, t_cold, times
+
+
+def _timed_peak_memory(fn):
+    """(result, seconds, peak traced memory [MB]) of one call."""
+    tracemalloc.start()
+    t0 = time.perf_counter()
+    res = fn()
+    dt = time.perf_counter() - t0
+    peak = tracemalloc.get_traced_memory()[1] / 1e6
+    tracemalloc.stop()
+    return res, dt, peak
+
+
+def deck_max_case(bridge: str, trains, speeds: np.ndarray, sub: tuple) -> dict:
+    """The deck maximum (51 points): ``deck_max="envelope"`` vs the midspan sweep on the whole
+    set, and vs ``deck_max=True`` (every point searched) on a subset `sub` = (trains, speeds),
+    with the same envelope and position required."""
+    out: dict = {"bridge": bridge, "n_speeds": int(speeds.size)}
+    sweeps = {}
+    for key, kw in (("midspan", {}), ("envelope", {"deck_max": "envelope"})):
+        sweeps[key], out[f"t_{key}_s"], out[f"mem_{key}_mb"] = _timed_peak_memory(
+            lambda kw=kw: modal_tbi.sweep(bridge, trains, speeds, **kw)
+        )
+    out["ratio_envelope_vs_midspan"] = out["t_envelope_s"] / out["t_midspan_s"]
+    env = sweeps["envelope"]
+    out["peak_acc_deck_ms2"] = env.peak()
+    out["peak_acc_midspan_ms2"] = sweeps["midspan"].peak()
+    i = int(np.argmax(env.envelope()))
+    out["x_peak_acc_m"] = float(env.envelope_x()[i])
+    sub_trains, sub_speeds = sub
+    out["subset"] = {"trains": sub_trains, "n_speeds": int(sub_speeds.size)}
+    for key, mode in (("all_points", True), ("envelope", "envelope")):
+        res, t, mem = _timed_peak_memory(
+            lambda mode=mode: modal_tbi.sweep(bridge, sub_trains, sub_speeds, deck_max=mode)
+        )
+        out["subset"][f"t_{key}_s"], out["subset"][f"mem_{key}_mb"] = t, mem
+        sweeps[f"sub_{key}"] = res
+    a, b = sweeps["sub_all_points"], sweeps["sub_envelope"]
+    out["subset"]["ratio_all_points_vs_envelope"] = (
+        out["subset"]["t_all_points_s"] / out["subset"]["t_envelope_s"]
+    )
+    out["subset"]["max_rel_diff_envelope"] = float(
+        np.max(np.abs(a.envelope() - b.envelope()) / a.envelope())
+    )
+    out["subset"]["same_position"] = bool(np.array_equal(a.envelope_x(), b.envelope_x()))
+    log(
+        f"deck max {bridge}: envelope {out['t_envelope_s']:.2f} s vs midspan "
+        f"{out['t_midspan_s']:.2f} s; subset all points {out['subset']['t_all_points_s']:.2f} s "
+        f"vs envelope {out['subset']['t_envelope_s']:.2f} s"
+    )
+    return out
 
 
 # --------------------------------------------------------------------------------------------
@@ -360,6 +417,11 @@ def main(argv: list[str] | None = None) -> dict:
             f"  cold {t_cold:.3f} s, best {best:.3f} s, median {case['t_median_s']:.3f} s; "
             f"peak {case['peak_acc_ms2']:.4g} m/s2 at {case['critical_speed_kmh']:g} km/h"
         )
+    if args.tiny:
+        sub = (["HSLM-A1"], speeds[::5])
+    else:
+        sub = (["HSLM-A1", "HSLM-A7"], speeds[:: max(1, speeds.size // 20)])
+    doc["deck_max"] = [deck_max_case(b, trains, speeds, sub) for b in BRIDGES]
     for case in doc["cases"]:
         bridge = case["bridge"]
         ours = case["t_best_s"] / (case["n_trains"] * case["n_speeds"])

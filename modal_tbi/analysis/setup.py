@@ -31,8 +31,11 @@ FloatArray = NDArray[np.float64]
 
 #: methods of the interaction models: the fast fixed-step path and the solve_ivp reference
 TBI_METHODS = ("fixed-step", "ivp")
-#: points of the output grid along the deck for ``deck_max=True``
+#: points of the output grid along the deck for ``deck_max``
 DECK_POINTS = 51
+#: the values of ``deck_max``: False (the given points), True (every grid point searched),
+#: ``"envelope"`` (the maximum over the grid and where it is; `solvers.peaks.peaks`)
+DECK_MAX_MODES = (False, True, "envelope")
 #: the coarsest fixed step known to be accurate [steps per period of the highest frequency]:
 #: tests/verification/test_tbi.py measured the peak acceleration within 1.1e-3 of solve_ivp at
 #: 5 steps per period and 2.4e-4 at 10 (second order); with 6 modes on the ERRI 10 m beam a
@@ -53,6 +56,22 @@ class Setup:
     zeta: FloatArray
     x_obs: FloatArray
     phi_obs: FloatArray
+    #: deck_max="envelope": the grid points where only the maximum over the points is searched
+    #: (the user's `points` are searched in full); None otherwise
+    envelope: NDArray[np.bool_] | None = None
+
+
+def check_deck_max(deck_max: bool | str) -> bool | str:
+    """False, True or ``"envelope"``."""
+    if isinstance(deck_max, bool | np.bool_):
+        return bool(deck_max)
+    if isinstance(deck_max, str) and deck_max == "envelope":
+        return deck_max
+    raise bad_value(
+        "deck_max",
+        deck_max,
+        "use False, True (every grid point) or 'envelope' (the maximum over the deck)",
+    )
 
 
 def check_steps(steps_per_period: float) -> None:
@@ -105,11 +124,27 @@ def setup(
     limits: _limits.Limits | None = None,
 ) -> Setup:
     """Load the bridge, compute its modes and the output points (see `simulate`)."""
+    mode = check_deck_max(deck_max)
     br = load_bridge(bridge)
     ms = br.modes(n_modes=n_modes, fmax=fmax, limits=limits)
     za = fraction("zeta_add", zeta_add, "0.005 for 0.5 %", "0.005 = 0.5 %")
-    x = _output_points(br.span, points, deck_max, deck_points)
-    return Setup(bridge=br, modes=ms, zeta=ms.damping_ratio + za, x_obs=x, phi_obs=ms.phi(x).T)
+    x = _output_points(br.span, points, bool(mode), deck_points)
+    return Setup(
+        bridge=br,
+        modes=ms,
+        zeta=ms.damping_ratio + za,
+        x_obs=x,
+        phi_obs=ms.phi(x).T,
+        envelope=_envelope_points(x, points) if mode == "envelope" else None,
+    )
+
+
+def _envelope_points(x: FloatArray, points: ArrayLike | None) -> NDArray[np.bool_] | None:
+    """The grid points of `x` that are not among the user's `points`, or None if none is."""
+    mask = np.ones(x.size, dtype=bool)
+    if points is not None:
+        mask &= ~np.isin(x, np.atleast_1d(np.asarray(points, dtype=float)))
+    return mask if mask.sum() > 1 else None
 
 
 def run_info(s: Setup, zeta_add: float, **extra) -> RunInfo:

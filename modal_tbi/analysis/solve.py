@@ -46,6 +46,12 @@ def sweep_peaks(
     """Peaks of `train` at the speeds `v` [m/s] under load model `lm`."""
     if not lm.interaction:
         sol = solve_modal(s.modes, train.axle_positions, train.axle_loads, v, s.zeta)
-        return PeakResult.from_search(peaks(sol, s.phi_obs, samples_per_period=samples_per_period))
+        search = peaks(
+            sol,
+            s.phi_obs,
+            samples_per_period=samples_per_period,
+            envelope=False if s.envelope is None else s.envelope,
+        )
+        return PeakResult.from_search(search)
     pb = coupled_problem(s, train, lm, convective, sim_wheel_mass)
     return fixed_step_sweep(pb, v, s.phi_obs, steps_per_period, n_workers, limits=limits)

@@ -45,7 +45,7 @@ def sweep(
     fmax: float | None = None,
     zeta_add: float = 0.0,
     points: ArrayLike | None = None,
-    deck_max: bool = False,
+    deck_max: bool | str = False,
     samples_per_period: float = 8.0,
     workers: int | None = None,
     convective: bool = True,
@@ -65,8 +65,15 @@ def sweep(
         Speeds [m/s].
     models : sequence of str
         Load models (``"MF"``).
-    n_modes, fmax, zeta_add, points, deck_max
+    n_modes, fmax, zeta_add, points
         As in `simulate`.
+    deck_max : bool or "envelope"
+        True: the maximum at every point of a `DECK_POINTS` grid along the deck (and `points`),
+        each searched (about as costly as that many single-point sweeps).  ``"envelope"``: the
+        maximum over that grid and where it is, for the cost of a few points: moving-force
+        grid points far below the deck maximum are pruned and hold NaN (not searched); the
+        maximum over the deck is the same as with True (`solvers.peaks.peaks`, ``envelope``);
+        `points` are searched in full.
     samples_per_period : float
         Sampling of the refined intervals of the peak search (see `moving_forces.peaks`).
     workers : int, optional
@@ -146,6 +153,7 @@ def sweep(
         steps_per_period=steps_per_period,
         convective=convective,
         warnings=records,
+        **({"deck_max": "envelope"} if s.envelope is not None else {}),
     )
     if messages:
         info = RunInfo(**{**info.to_dict(), "success": False, "message": "; ".join(messages)})
@@ -250,7 +258,7 @@ def _edge_warnings(records: list[dict], results: dict[str, ModelSweep], v) -> No
     if v.size <= 2:
         return
     for model, ms in results.items():
-        env = np.max(ms.acceleration, axis=(0, 1))
+        env = np.fmax.reduce(ms.acceleration, axis=(0, 1))
         i = int(np.argmax(env))
         if i in (0, v.size - 1):
             where = "first" if i == 0 else "last"

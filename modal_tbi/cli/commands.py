@@ -236,7 +236,7 @@ def _cmd_sweep(a) -> int:
         fmax=a.fmax,
         zeta_add=_zeta_add(a.zeta_add),
         points=_points(a.points),
-        deck_max=a.deck_max,
+        deck_max="envelope" if a.deck_max else False,
         convective=not a.no_convective,
         sim_wheel_mass=not a.no_sim_wheel_mass,
         steps_per_period=a.steps_per_period,
@@ -258,9 +258,12 @@ def _cmd_sweep(a) -> int:
         if not r.info.success:
             print(f"  WARNING: {r.info.message}")
         for m in r.models:
+            where = ""
+            if "x_peak_acc_m" in doc["results"][m]:
+                where = f" (x = {doc['results'][m]['x_peak_acc_m']:g} m)"
             print(
-                f"  {m}: peak |a| = {r.peak(m):.4g} m/s^2 at {r.critical_speed(m) * KMH_PER_MS:.1f} km/h;"
-                f" peak |w| = {r.peak(m, 'displacement') * 1e3:.4g} mm"
+                f"  {m}: peak |a| = {r.peak(m):.4g} m/s^2 at {r.critical_speed(m) * KMH_PER_MS:.1f} km/h"
+                f"{where}; peak |w| = {r.peak(m, 'displacement') * 1e3:.4g} mm"
             )
             res = r.results[m]
             if res.min_contact_ratio is not None:

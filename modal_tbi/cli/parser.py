@@ -93,7 +93,13 @@ def _analysis_args(p: argparse.ArgumentParser) -> None:
         "--zeta-add", type=float, default=0.0, metavar="PCT", help="additional damping [%%]"
     )
     p.add_argument("--points", metavar="X1,X2,...", help="output points [m] (default: midspan)")
-    p.add_argument("--deck-max", action="store_true", help="maximum over a grid along the deck")
+    p.add_argument(
+        "--deck-max",
+        action="store_true",
+        help="maximum over a 51-point grid along the deck and where it is (sweep: the "
+        "deck maximum only, moving-force points far below it are not searched; per-point "
+        "maxima with --points)",
+    )
     p.add_argument(
         "--out", metavar="FILE", help="write results (.json, .csv, .npz; sweep also .nc)"
     )

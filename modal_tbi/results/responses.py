@@ -178,17 +178,19 @@ class TimeResponse:
         return df
 
     def to_csv(self, path: str | Path) -> Path:
-        """Write the time history: t_s, then disp_m and acc_ms2 at each point."""
+        """Write the time history: t_s, then disp_m and acc_ms2 at each point, then the run
+        metadata as constant columns (`META_COLUMNS`, the JSON ``info``)."""
         p = Path(path)
+        meta_head, meta = _meta_columns(self.bridge, self.train, self.info, self.model, self.speed)
         with p.open("w", newline="") as fh:
             w = csv.writer(fh)
             head = ["t_s"]
             head += [f"disp_m@x={x:g}" for x in self.x_obs]
             head += [f"acc_ms2@x={x:g}" for x in self.x_obs]
-            w.writerow(head)
+            w.writerow(head + meta_head)
             data = np.vstack([self.t[None], self.displacement, self.acceleration]).T
             for row in data:
-                w.writerow([f"{v:.10g}" for v in row])
+                w.writerow([f"{v:.10g}" for v in row] + meta)
         return p
 
     def to_npz(self, path: str | Path) -> Path:
@@ -355,7 +357,18 @@ class SweepResult:
                     f"train={train!r} is not in this sweep: it has {', '.join(self.train_names)}"
                 )
             y = y[[self.train_names.index(train)]]
-        return y.max(axis=(0, 1))
+        return np.fmax.reduce(y, axis=(0, 1))  # NaN: a point not searched (deck_max="envelope")
+
+    def envelope_x(
+        self, model: str | None = None, quantity: str = "acceleration", train: str | None = None
+    ) -> FloatArray:
+        """Position on the deck [m] of the `envelope` value, per speed: (n_speeds,)."""
+        y = self._get(model, quantity)
+        if train is not None:
+            self.envelope(model, quantity, train)  # checks the name
+            y = y[[self.train_names.index(train)]]
+        per_point = np.fmax.reduce(y, axis=0)  # (n_obs, n_speeds)
+        return self.x_obs[np.argmax(np.nan_to_num(per_point, nan=-np.inf), axis=0)]
 
     def peak(self, model: str | None = None, quantity: str = "acceleration") -> float:
         """Largest value over speeds, trains and points [m/s^2 or m] (model as in `envelope`)."""
@@ -390,6 +403,12 @@ class SweepResult:
                 "peak_disp_m": float(disp.max()),
                 "critical_speed_kmh": _kmh(self.speed[int(np.argmax(acc))]),
             }
+            if self.x_obs.size > 1:  # where on the deck
+                xa, xd = self.envelope_x(m, "acceleration"), self.envelope_x(m, "displacement")
+                entry["x_max_acc_m"] = np.round(xa, 9).tolist()
+                entry["x_max_disp_m"] = np.round(xd, 9).tolist()
+                entry["x_peak_acc_m"] = round(float(xa[int(np.argmax(acc))]), 9)
+                entry["x_peak_disp_m"] = round(float(xd[int(np.argmax(disp))]), 9)
             r = self.results[m]
             if r.min_contact_ratio is not None:
                 entry["min_contact_ratio"] = float(r.min_contact_ratio.min())
@@ -449,7 +468,8 @@ class SweepResult:
         return df
 
     def to_csv(self, path: str | Path) -> Path:
-        """One row per speed: speed_kmh, then per model the envelope and per train peaks."""
+        """One row per speed: speed_kmh, then per model the envelope and per train peaks, then
+        the run metadata as constant columns (`META_COLUMNS`)."""
         p = Path(path)
         cols = ["speed_kmh"]
         data = [self.speed * KMH_PER_MS]
@@ -460,15 +480,19 @@ class SweepResult:
                 for name in self.train_names:
                     cols.append(f"{m}_{name}_max_acc_ms2")
                     data.append(self.envelope(m, "acceleration", name))
+        meta_head, meta = _meta_columns(self.bridge, self.train, self.info, ",".join(self.models))
         with p.open("w", newline="") as fh:
             w = csv.writer(fh)
-            w.writerow(cols)
+            w.writerow(cols + meta_head)
             for row in np.array(data).T:
-                w.writerow([f"{v:.10g}" for v in row])
+                w.writerow([f"{v:.10g}" for v in row] + meta)
         return p
 
     def to_xarray(self):
-        """An `xarray.Dataset` with dims (model, train, x, speed) and unit attributes."""
+        """An `xarray.Dataset` with dims (model, train, x, speed) and unit attributes; the speeds
+        also in km/h (coordinate ``speed_kmh``), the run metadata as attributes (``info_json``:
+        the JSON ``info``, warnings included).  ``deck_max="envelope"`` leaves NaN at pruned
+        points."""
         try:
             import xarray as xr
         except ImportError:  # pragma: no cover - depends on the environment
@@ -482,8 +506,19 @@ class SweepResult:
                 "train": list(self.train_names),
                 "x": ("x", self.x_obs, _attrs("x")),
                 "speed": ("speed", self.speed, _attrs("speed")),
+                "speed_kmh": (
+                    "speed",
+                    np.round(self.speed * KMH_PER_MS, 9),
+                    {"long_name": "train speed", "units": "km/h"},
+                ),
             },
-            attrs={"bridge": self.bridge, "train_set": self.train, **_flat(self.info)},
+            attrs={
+                "bridge": self.bridge,
+                "train_set": self.train,
+                "trains": ",".join(self.train_names),
+                **_flat(self.info),
+                "info_json": json.dumps(_info_doc(self.info)),
+            },
         )
         for q in ("acceleration", "displacement"):
             arr = np.stack([getattr(self.results[m], q) for m in models])
@@ -543,7 +578,7 @@ def _pandas():
 def _info_doc(info: RunInfo) -> dict[str, Any]:
     """The run metadata every JSON document carries: package version, method, mode set,
     damping (with the additional part), status and the warnings raised."""
-    return {
+    doc = {
         "version": info.version,
         "method": info.method,
         "n_modes": info.n_modes,
@@ -554,6 +589,53 @@ def _info_doc(info: RunInfo) -> dict[str, Any]:
         "message": info.message,
         "warnings": list(info.extra.get("warnings", [])),
     }
+    if "deck_max" in info.extra:  # how the output points were searched
+        doc["deck_max"] = info.extra["deck_max"]
+    return doc
+
+
+#: the run metadata columns at the end of every CSV row (constant over the rows)
+META_COLUMNS = (
+    "bridge",
+    "train",
+    "model",
+    "speed_kmh_run",
+    "version",
+    "method",
+    "n_modes",
+    "f_max_hz",
+    "damping_percent",
+    "zeta_add_percent",
+    "success",
+    "message",
+    "warnings",
+)
+
+
+def _meta_columns(
+    bridge: str, train: str, info: RunInfo, model: str, speed: float | None = None
+) -> tuple[list[str], list[str]]:
+    """The `META_COLUMNS` and their values for a CSV: the JSON ``info`` (lists joined by
+    ``;``, warnings by `` | ``) with names, model and, for one passage, its speed."""
+    doc = _info_doc(info)
+    values = [
+        bridge,
+        train,
+        model,
+        "" if speed is None else f"{_kmh(speed):.10g}",
+        doc["version"],
+        doc["method"],
+        str(doc["n_modes"]),
+        f"{doc['f_max_hz']:.6g}",
+        ";".join(f"{z:.6g}" for z in doc["damping_percent"]),
+        f"{doc['zeta_add_percent']:.6g}",
+        str(doc["success"]).lower(),
+        doc["message"],
+        " | ".join(
+            w.get("message", str(w)) if isinstance(w, dict) else str(w) for w in doc["warnings"]
+        ),
+    ]
+    return list(META_COLUMNS), values
 
 
 def _kmh(speed: float) -> float:

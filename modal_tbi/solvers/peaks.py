@@ -101,13 +101,12 @@ def _abs_response(
 ) -> dict[int, FloatArray]:
     """|y^(p)| at the output points for a flat list of samples: p -> (N, n_obs)."""
     n_m = sol.s.shape[1]
-    out: dict[int, list[FloatArray]] = {p: [] for p in orders}
+    out = {p: np.empty((iv.size, phi_obs.shape[0])) for p in orders}
     for sl in _chunks(iv.size, n_m):
         vals = sol.evaluate(iv[sl], ie[sl], tau[sl], orders)
         for p, q in zip(orders, vals, strict=True):
-            out[p].append(np.abs(q @ phi_obs.T))
-    n_obs = phi_obs.shape[0]
-    return {p: (np.concatenate(v, axis=0) if v else np.zeros((0, n_obs))) for p, v in out.items()}
+            np.abs(np.matmul(q, phi_obs.T, out=out[p][sl]), out=out[p][sl])
+    return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -184,7 +183,7 @@ def _coarse_lower_bound(
     score = np.zeros((n_v, n_ev - 1))
     for p in orders:
         lower[p] = np.zeros((n_v, n_obs))
-        np.maximum.at(lower[p], iv0, y0[p])
+        lower[p] = np.maximum(lower[p], _group_max(iv0, y0[p], n_v)[0])
         mid = y0[p][: iv_m.size].reshape(n_v, n_ev - 1, n_obs)
         score = np.maximum(score, (mid / np.maximum(lower[p][:, None, :], 1e-300)).max(-1))
     return lower, score
@@ -225,6 +224,40 @@ def _sample(
     iv_f, ie_f, tau_f, blk = _dense_samples(iv_s, ie_s, grid.dur, grid.h)
     ay = _abs_response(sol, phi_obs, iv_f, ie_f, tau_f, orders)
     return _Samples(iv=iv_f, ie=ie_f, tau=tau_f, block=blk, ay=ay)
+
+
+def _sample_above(
+    sol: ModalSolution,
+    phi_obs: FloatArray,
+    orders: tuple[int, ...],
+    grid: _Grid,
+    iv_s: NDArray[np.int_],
+    ie_s: NDArray[np.int_],
+    floor: dict[int, FloatArray],
+) -> _Samples:
+    """Dense samples of the intervals (iv_s, ie_s) of an envelope search, keeping only those
+    whose bound over all points, ``sum_m max_o |phi_om| |q_m^(p)|``, reaches ``floor[p]`` (n_v,)
+    for some order: the others can be neither the best sample nor a Newton start of any point
+    (`peaks`).  A block is split where samples were dropped, so that local maxima are only
+    compared with true neighbours (a split can only add Newton starts)."""
+    iv_f, ie_f, tau_f, blk = _dense_samples(iv_s, ie_s, grid.dur, grid.h)
+    phi_max = np.abs(phi_obs).max(axis=0)  # (n_m,)
+    kept: list[NDArray[np.int_]] = []
+    parts: dict[int, list[FloatArray]] = {p: [] for p in orders}
+    for sl in _chunks(iv_f.size, sol.s.shape[1]):
+        vals = sol.evaluate(iv_f[sl], ie_f[sl], tau_f[sl], orders)
+        keep = np.zeros(sl.stop - sl.start, dtype=bool)
+        for p, q in zip(orders, vals, strict=True):
+            keep |= np.abs(q) @ phi_max >= floor[p][iv_f[sl]]
+        idx = np.flatnonzero(keep)
+        kept.append(sl.start + idx)
+        for p, q in zip(orders, vals, strict=True):
+            parts[p].append(np.abs(q[idx] @ phi_obs.T))
+    k = np.concatenate(kept) if kept else np.zeros(0, dtype=int)
+    n_obs = phi_obs.shape[0]
+    ay = {p: np.concatenate(v) if v else np.zeros((0, n_obs)) for p, v in parts.items()}
+    new_block = np.r_[True, (np.diff(k) != 1) | (blk[k][1:] != blk[k][:-1])] if k.size else k
+    return _Samples(iv=iv_f[k], ie=ie_f[k], tau=tau_f[k], block=np.cumsum(new_block), ay=ay)
 
 
 def _tail_length(
@@ -268,36 +301,50 @@ def _intervals_reaching(
     return select
 
 
-def _merge(first: _Samples, second: _Samples) -> _Samples:
-    """The index set of both sample stages, blocks renumbered (values stay per stage)."""
-    blk = np.concatenate(
-        [first.block, second.block + (first.block.max() + 1 if first.block.size else 0)]
-    )
-    return _Samples(
-        iv=np.concatenate([first.iv, second.iv]),
-        ie=np.concatenate([first.ie, second.ie]),
-        tau=np.concatenate([first.tau, second.tau]),
-        block=blk,
-        ay={},
-    )
+def _group_max(
+    rows: NDArray[np.int_], y: FloatArray, n_rows: int
+) -> tuple[FloatArray, NDArray[np.int_]]:
+    """Per row index (speed), the maximum of the samples `y` (N, n_obs) with that row, and the
+    index of its first occurrence (N where a row has no sample; its maximum is then -1).
+
+    The same as ``np.maximum.at`` / ``np.minimum.at`` over the rows, by a stable sort and
+    ``reduceat`` (the unbuffered ``.at`` loops dominated searches over many output points)."""
+    n_obs = y.shape[1]
+    total = rows.size
+    value = np.full((n_rows, n_obs), -1.0)
+    first = np.full((n_rows, n_obs), total)
+    if total == 0:
+        return value, first
+    if np.all(rows[1:] >= rows[:-1]):  # the samples of a stage come sorted by speed
+        order, rs, ys = np.arange(total), rows, y
+    else:
+        order = np.argsort(rows, kind="stable")
+        rs, ys = rows[order], y[order]
+    starts = np.flatnonzero(np.r_[True, rs[1:] != rs[:-1]])
+    present = rs[starts]
+    value[present] = np.maximum.reduceat(ys, starts, axis=0)
+    grp = np.repeat(np.arange(starts.size), np.diff(np.r_[starts, total]))
+    idx = np.where(ys == value[present][grp], order[:, None], total)
+    first[present] = np.minimum.reduceat(idx, starts, axis=0)
+    return value, first
 
 
 def _best_samples(
-    smp: _Samples, ay: FloatArray, n_v: int, t_ev: FloatArray
+    stages: list[tuple[_Samples, FloatArray]], n_v: int, t_ev: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
-    """Step 3a: the largest sample per speed and point, and the time of its first occurrence."""
-    n_obs = ay.shape[1]
-    total = smp.iv.size
-    value = np.full((n_v, n_obs), -1.0)
-    obs_idx = np.broadcast_to(np.arange(n_obs), ay.shape)
-    rows = np.broadcast_to(smp.iv[:, None], ay.shape)
-    np.maximum.at(value, (rows, obs_idx), ay)
-    first = np.full((n_v, n_obs), total)
-    hit = ay == value[smp.iv]
-    np.minimum.at(
-        first, (rows[hit], obs_idx[hit]), np.broadcast_to(np.arange(total)[:, None], ay.shape)[hit]
-    )
-    time = t_ev[smp.iv[first], smp.ie[first]] + smp.tau[first]
+    """Step 3a: the largest sample per speed and point over the sample stages (samples and
+    their |y|), and the time of its first occurrence (stages in order)."""
+    value = np.full((n_v, stages[0][1].shape[1]), -1.0)
+    time = np.zeros_like(value)
+    for smp, ay in stages:
+        if smp.iv.size == 0:
+            continue
+        v_k, first = _group_max(smp.iv, ay, n_v)
+        first = np.minimum(first, smp.iv.size - 1)  # a speed without samples here keeps -1
+        t_k = t_ev[smp.iv[first], smp.ie[first]] + smp.tau[first]
+        better = v_k > value
+        value = np.where(better, v_k, value)
+        time = np.where(better, t_k, time)
     return value, time
 
 
@@ -305,16 +352,21 @@ def _newton_candidates(
     smp: _Samples, ay: FloatArray, value: FloatArray, samples_per_period: float
 ) -> tuple[NDArray[np.int_], NDArray[np.int_]]:
     """Step 3b: local maxima (within one block) within ``1.5 (1 - cos(pi / samples_per_period))``
-    of the best sample: (sample index, output point) of every Newton start."""
+    of the best sample `value` (n_v, n_obs, or (n_v, 1) for the deck envelope): (sample index,
+    output point) of every Newton start."""
     blk = smp.block
     same = np.zeros(smp.iv.size, dtype=bool)
     same[1:] = blk[1:] == blk[:-1]
     loc = np.ones_like(ay, dtype=bool)
     loc[1:] &= ~same[1:, None] | (ay[1:] >= ay[:-1])
     loc[:-1] &= ~same[1:, None] | (ay[:-1] >= ay[1:])
-    delta = 1.0 - np.cos(np.pi / samples_per_period)
-    loc &= ay >= (1.0 - 1.5 * delta) * value[smp.iv]
+    loc &= ay >= (1.0 - 1.5 * _delta(samples_per_period)) * value[smp.iv]
     return np.nonzero(loc)
+
+
+def _delta(samples_per_period: float) -> float:
+    """Largest relative shortfall of the best sample below a sinusoid's maximum, 1 - cos(pi/n)."""
+    return 1.0 - math.cos(math.pi / samples_per_period)
 
 
 def _locate(pos: FloatArray, t: FloatArray, v: FloatArray) -> tuple[NDArray[np.int_], FloatArray]:
@@ -368,21 +420,31 @@ def _order_peaks(
     sol: ModalSolution,
     phi_obs: FloatArray,
     p: int,
-    smp: _Samples,
-    ay: FloatArray,
+    stages: list[tuple[_Samples, FloatArray]],
     grid: _Grid,
     samples_per_period: float,
     newton_steps: int,
+    envelope: NDArray[np.bool_] | None = None,
 ) -> PeakSearch:
-    """Step 3: maxima of |y^(p)| from the samples, polished by Newton where it finds more."""
+    """Step 3: maxima of |y^(p)| from the sample stages (samples and their |y^(p)|), polished by
+    Newton where it finds more.
+
+    At the `envelope` points only the candidates that may hold the maximum over all points are
+    polished (`peaks`)."""
     n_v = sol.s.shape[0]
-    value, time = _best_samples(smp, ay, n_v, grid.t_ev)
-    gidx, gobs = _newton_candidates(smp, ay, value, samples_per_period)
-    if gidx.size:
-        civ, cie = smp.iv[gidx], smp.ie[gidx]
-        t_c = grid.t_ev[civ, cie] + smp.tau[gidx]
+    value, time = _best_samples(stages, n_v, grid.t_ev)
+    ref = value
+    if envelope is not None:
+        ref = np.where(envelope[None, :], value.max(axis=1, keepdims=True), value)
+    picks = []
+    for smp, ay in stages:
+        gidx, gobs = _newton_candidates(smp, ay, ref, samples_per_period)
+        picks.append((smp.iv[gidx], smp.ie[gidx], smp.tau[gidx], gobs))
+    civ, cie, tau_c, gobs = (np.concatenate(a) for a in zip(*picks, strict=True))
+    if civ.size:
+        t_c = grid.t_ev[civ, cie] + tau_c
         bestv, bestt = _newton_polish(
-            sol, phi_obs[gobs], p, civ, cie, smp.tau[gidx], t_c, grid.h, newton_steps
+            sol, phi_obs[gobs], p, civ, cie, tau_c, t_c, grid.h, newton_steps
         )
         cur = np.full(value.shape, -1.0)
         np.maximum.at(cur, (civ, gobs), bestv)
@@ -391,7 +453,58 @@ def _order_peaks(
             win = np.nonzero(upd[civ, gobs] & (bestv == cur[civ, gobs]))[0]
             time[civ[win], gobs[win]] = bestt[win]
             value = np.where(upd, cur, value)
+    if envelope is not None:
+        value, time = _envelope_band(value, time, samples_per_period, envelope)
     return PeakSearch(value=value, time=time)
+
+
+def _envelope_mask(envelope: bool | NDArray[np.bool_], n_obs: int) -> NDArray[np.bool_] | None:
+    """The points of an envelope search as a mask (n_obs,), or None (no envelope search)."""
+    if isinstance(envelope, bool | np.bool_):
+        return np.ones(n_obs, dtype=bool) if envelope and n_obs > 1 else None
+    mask = np.asarray(envelope, dtype=bool)
+    if mask.shape != (n_obs,):
+        raise InvalidModelError(f"envelope: a mask of {n_obs} output points, got {mask.shape}")
+    return mask if mask.any() else None
+
+
+def _join_points(mask: NDArray[np.bool_], a: PeakSearch, b: PeakSearch) -> PeakSearch:
+    """The search `a` of the points `mask` and `b` of the others, as one (n_v, n_obs)."""
+    value = np.empty((a.value.shape[0], mask.size))
+    time = np.empty_like(value)
+    value[:, mask], value[:, ~mask] = a.value, b.value
+    time[:, mask], time[:, ~mask] = a.time, b.time
+    return PeakSearch(value=value, time=time)
+
+
+def _band(samples_per_period: float) -> float:
+    """The relative band of an envelope search, ``(1 - 1.5 delta) / (1 - delta)``."""
+    d = _delta(samples_per_period)
+    return (1.0 - 1.5 * d) / (1.0 - d)
+
+
+def _envelope_floor(
+    lower: FloatArray, samples_per_period: float, envelope: NDArray[np.bool_]
+) -> FloatArray:
+    """The pruning floor of an envelope search (n_v, n_obs): at the `envelope` points the band
+    below the largest lower bound over the points (every point whose maximum is within the band
+    of the envelope has its own maximum at or above it, so no interval that may hold it is
+    skipped), at the others their own lower bound."""
+    floor = lower.max(axis=1, keepdims=True) * _band(samples_per_period)
+    return np.where(envelope[None, :], floor, lower)
+
+
+def _envelope_band(
+    value: FloatArray, time: FloatArray, samples_per_period: float, envelope: NDArray[np.bool_]
+) -> tuple[FloatArray, FloatArray]:
+    """The points of an envelope search whose maxima are as exact as a point-by-point search's:
+    those within ``(1 - 1.5 delta) / (1 - delta)`` of the maximum over the points (their best
+    sample is within the Newton band of the envelope's) and every point not in `envelope`; NaN
+    elsewhere (not searched)."""
+    keep = ~envelope[None, :] | (
+        value >= value.max(axis=1, keepdims=True) * _band(samples_per_period)
+    )
+    return np.where(keep, value, np.nan), np.where(keep, time, np.nan)
 
 
 def peaks(
@@ -401,6 +514,7 @@ def peaks(
     samples_per_period: float = 8.0,
     tail_periods: float = 20.0,
     newton_steps: int = 5,
+    envelope: bool | NDArray[np.bool_] = False,
 ) -> dict[int, PeakSearch]:
     """Maxima over time of the deck response derivatives of the given orders.
 
@@ -417,6 +531,14 @@ def peaks(
         Free-vibration length, in periods of the first mode, when the bridge is undamped.
     newton_steps : int
         Newton iterations polishing each candidate maximum.
+    envelope : bool or (n_obs,) bool array
+        True (all points) or a mask of the points where to search the maximum over the points (the deck envelope, e.g. ``deck_max``) rather
+        than the maximum at every point: intervals and Newton candidates are pruned against the
+        best value over the points, so a point far below the envelope costs nearly nothing.  The
+        maximum over the points is the same as a point-by-point search's; points whose maximum
+        is not within ``(1 - 1.5 delta) / (1 - delta)`` (``delta = 1 - cos(pi /
+        samples_per_period)``, 0.96 at 8 samples) of it are NaN (not searched).  The points
+        outside the mask are searched as without `envelope`.
 
     Notes
     -----
@@ -428,6 +550,12 @@ def peaks(
     3. Local maxima within ``1.5 (1 - cos(pi / samples_per_period))`` of the best sample are polished
        by Newton's method on the exact derivative.
     """
+    env = _envelope_mask(envelope, phi_obs.shape[0])
+    if env is not None and not env.all():  # the other points searched on their own
+        kw = dict(orders=orders, samples_per_period=samples_per_period, tail_periods=tail_periods)
+        kw.update(newton_steps=newton_steps)
+        parts = (peaks(sol, phi_obs[env], **kw, envelope=True), peaks(sol, phi_obs[~env], **kw))
+        return {p: _join_points(env, parts[0][p], parts[1][p]) for p in orders}
     sol, phi_obs = _contributing(sol, phi_obs)
     grid = _grid(sol, samples_per_period)
     bounds = _interval_bounds(sol, phi_obs, orders, grid.dur)  # p -> (n_v, n_ev, n_obs)
@@ -436,17 +564,27 @@ def peaks(
     done = _promising_intervals(score, bounds, lower, orders)
     first = _sample(sol, phi_obs, orders, grid, *np.nonzero(done))
     for p in orders:
-        np.maximum.at(lower[p], first.iv, first.ay[p])
+        lower[p] = np.maximum(lower[p], _group_max(first.iv, first.ay[p], lower[p].shape[0])[0])
+    env = _envelope_mask(envelope, phi_obs.shape[0])
+    start = None
+    if env is not None:  # prune against the band below the best value over the points
+        if env.all():  # samples below any Newton start's threshold are dropped
+            start = {
+                p: (1 - 1.5 * _delta(samples_per_period)) * lo.max(1) for p, lo in lower.items()
+            }
+        lower = {p: _envelope_floor(lo, samples_per_period, env) for p, lo in lower.items()}
     # 2. the free vibration's length, then every other interval that may hold the maximum
     grid.dur[:, -1] = _tail_length(bounds, lower, orders, grid, tail_periods)
-    select = _intervals_reaching(bounds, lower, orders, done.shape) & ~done
-    second = _sample(sol, phi_obs, orders, grid, *np.nonzero(select))
+    select = np.nonzero(_intervals_reaching(bounds, lower, orders, done.shape) & ~done)
+    if start is None:
+        second = _sample(sol, phi_obs, orders, grid, *select)
+    else:
+        second = _sample_above(sol, phi_obs, orders, grid, *select, start)
     # 3. maxima of all samples, Newton polish
-    smp = _merge(first, second)
     out: dict[int, PeakSearch] = {}
     for p in orders:
-        ay = np.concatenate([first.ay[p], second.ay[p]], axis=0)  # (N, n_obs)
-        out[p] = _order_peaks(sol, phi_obs, p, smp, ay, grid, samples_per_period, newton_steps)
+        stages = [(first, first.ay[p]), (second, second.ay[p])]
+        out[p] = _order_peaks(sol, phi_obs, p, stages, grid, samples_per_period, newton_steps, env)
     return out
 
 
@@ -466,7 +604,8 @@ class PeakResult:
     n_steps : int   time steps (fixed-step), right-hand-side evaluations (ivp), 0 (exact MF)
     dt : (n_v,) or None   time step per speed [s] (None for the exact MF solution)
     history : dict or None   time histories (single-speed runs): "t", "q", "qdd", "y", "ydd",
-        "contact" (n_w, n_t)
+        "contact" (n_w, n_t) while the train is on the span, and the bridge state when the last
+        wheel leaves: "t_exit", "q_exit", "qd_exit" (interaction models)
     """
 
     acceleration: FloatArray
@@ -509,6 +648,18 @@ def parabolic_peak(
 
 #: the name the interaction solvers used for `PeakResult`
 TBIPeaks = PeakResult
+
+
+def free_vibration_history(
+    ms: ModeShapes, zeta: FloatArray, q0: FloatArray, qd0: FloatArray, tau: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """The exact modal free vibration from the state (q0, qd0) (n_m,) at the times `tau` after
+    it (n_t,): q and q'' (n_m, n_t) (each mode a damped oscillator, as `free_vibration_peaks`)."""
+    w = ms.omega
+    s = -zeta * w + 1j * w * np.sqrt(1 - zeta**2)
+    X = _homogeneous(s, np.asarray(q0, dtype=float), np.asarray(qd0, dtype=float))
+    e = X[:, None] * np.exp(s[:, None] * np.asarray(tau, dtype=float)[None, :])
+    return e.real, (e * (s**2)[:, None]).real
 
 
 def free_vibration_peaks(

@@ -123,6 +123,19 @@ def test_solve_ivp_agrees_and_is_slower(doc):
         assert b["t_per_run_s"] > b["ours_t_per_run_s"], b  # speedup > 1
 
 
+def test_deck_max_envelope_agrees(doc):
+    """The deck-maximum cases: the envelope search and the every-point search give the same
+    deck maximum (the same exact solution: 1e-12) at the same point; the deck maximum is not
+    below the midspan one (midspan is a grid point)."""
+    for case in doc["deck_max"]:
+        for k in ("t_midspan_s", "t_envelope_s", "mem_midspan_mb", "mem_envelope_mb"):
+            assert _positive(case[k]), (k, case)
+        assert case["peak_acc_deck_ms2"] >= case["peak_acc_midspan_ms2"] * (1 - 1e-12)
+        sub = case["subset"]
+        assert sub["max_rel_diff_envelope"] < 1e-12, case
+        assert sub["same_position"], case
+
+
 def test_bench_ab_runs_and_agrees(tmp_path):
     """benchmarks/bench_ab.py runs (tree against itself, one round, the MF case): JSON with
     both timings, the same computed value, and each process importing the tree it was given."""
