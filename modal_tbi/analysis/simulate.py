@@ -13,9 +13,10 @@ from ..bridges import Bridge
 from ..errors import bad_value
 from ..results import Peak, RunInfo, TimeResponse
 from ..solvers.load_models import LoadModel, get_load_model
-from ..solvers.moving_forces import solve_modal, time_history
-from ..solvers.peaks import PeakResult, peaks
+from ..solvers.moving_forces import MAX_SAMPLES, solve_modal, time_history
+from ..solvers.peaks import PeakResult, free_vibration_history, peaks
 from ..trains import Train, TrainSet, load_train
+from ..units import KMH_PER_MS
 from .setup import (
     Setup,
     check_method,
@@ -41,7 +42,7 @@ def simulate(
     fmax: float | None = None,
     zeta_add: float = 0.0,
     points: ArrayLike | None = None,
-    deck_max: bool = False,
+    deck_max: bool | str = False,
     dt: float | None = None,
     t_end: float | None = None,
     method: str = "fixed-step",
@@ -70,13 +71,18 @@ def simulate(
         Additional damping added to every mode [-] (fraction: 0.005 = 0.5 %).
     points : array_like, optional
         Output points [m] from the left support; default midspan.
-    deck_max : bool
-        Also output a grid of `DECK_POINTS` points along the deck.
+    deck_max : bool or "envelope"
+        Also output a grid of `DECK_POINTS` points along the deck (``"envelope"`` is the same
+        as True for one speed: every point's maximum is searched).
     dt : float, optional
-        Output sampling [s]; default 1/20 of the shortest period.  The peaks are found on the
-        exact solution, not on these samples.
+        Moving forces: output sampling [s]; default 1/20 of the shortest period.  The peaks are
+        found on the exact solution, not on these samples.  (Interaction models sample at their
+        time step.)
     t_end : float, optional
         End of the output [s]; default: last axle leaves plus 3 periods of f1 (at least 0.5 s).
+        Interaction models: after the last wheel leaves, the bridge's exact free vibration
+        (vehicle DOFs NaN, contact forces the static loads); a `t_end` before the exit cuts the
+        history.  The peaks always cover the whole passage and its free vibration.
     method : str
         Interaction models only: ``"fixed-step"`` (fast path) or ``"ivp"`` (solve_ivp reference).
     convective : bool
@@ -108,6 +114,13 @@ def simulate(
             "train", tr.name, "simulate takes one train: pick one of " + ", ".join(tr.names)
         )
     v = check_speeds([speed])
+    if lm.interaction and dt is not None:
+        raise bad_value(
+            "dt",
+            dt,
+            f"{lm.name} histories are sampled at its time step: set steps_per_period instead",
+        )
+    t_stop = _end_time(t_end, (tr.length + s.bridge.span) / v[0], float(s.modes.f[0]))
     fixed = lm.interaction and method == "fixed-step"
     records = input_warnings(
         s, [tr], v, n_modes=n_modes, fmax=fmax, fixed_steps=steps_per_period if fixed else None
@@ -126,8 +139,20 @@ def simulate(
             ivp_samples_per_period,
             limits,
             records,
+            t_stop,
         )
-    return _simulate_mf(s, tr, v, zeta_add, dt, t_end, records)
+    return _simulate_mf(s, tr, v, zeta_add, dt, t_stop, records)
+
+
+def _end_time(t_end: float | None, t_pass: float, f1: float) -> float:
+    """The end of the output [s]: `t_end`, or by default the last axle's exit `t_pass` plus 3
+    periods of f1 (at least 0.5 s)."""
+    if t_end is None:
+        return t_pass + max(3.0 / f1, 0.5)
+    t_end = float(t_end)
+    if not (t_end > 0 and math.isfinite(t_end)):
+        raise bad_value("t_end", t_end, "give a positive end time in s")
+    return t_end
 
 
 def _check_dt(dt: float | None, f_hi: float) -> float:
@@ -147,6 +172,31 @@ def _check_dt(dt: float | None, f_hi: float) -> float:
     return dt
 
 
+def _check_samples(dt: float | None, t_end: float, f_hi: float, n_m: int, v: float) -> None:
+    """Refuse an output history too long to hold before it is allocated; with the default
+    sampling (1/20 of the fastest component, which grows with the speed) name the speed."""
+    step = 1.0 / (20.0 * f_hi) if dt is None else float(dt)
+    if not (step > 0 and math.isfinite(step)):
+        return  # `_check_dt` says what is wrong with it
+    n_t = t_end / step + 1
+    if n_t * n_m <= MAX_SAMPLES:
+        return
+    if dt is None:
+        raise bad_value(
+            "speed",
+            f"{v * KMH_PER_MS:.4g} km/h",
+            f"the output history would need {n_t:.3g} samples x {n_m} modes (sampled at 1/20 "
+            f"of its fastest component, {f_hi:.3g} Hz at this speed): check the speed and its "
+            "unit (km/h at the command line, m/s in the API), or give dt / t_end in the API",
+        )
+    raise bad_value(
+        "dt",
+        dt,
+        f"{n_t:.3g} output samples x {n_m} modes is too many: give a larger dt, a shorter "
+        "t_end or fewer modes (the peaks do not depend on the output sampling)",
+    )
+
+
 def _point_peaks(value: FloatArray, time: FloatArray, x_obs: FloatArray) -> tuple[Peak, ...]:
     """One `Peak` per output point from (1, n_obs) arrays of the single speed."""
     return tuple(Peak(float(value[0, i]), float(x), float(time[0, i])) for i, x in enumerate(x_obs))
@@ -158,19 +208,17 @@ def _simulate_mf(
     v: FloatArray,
     zeta_add: float,
     dt: float | None,
-    t_end: float | None,
+    t_end: float,
     records: list[dict],
 ) -> TimeResponse:
-    """Moving forces: exact closed-form history sampled at `dt`, peaks on the exact solution."""
+    """Moving forces: exact closed-form history sampled at `dt` up to `t_end`, peaks on the
+    exact solution."""
     sol = solve_modal(s.modes, tr.axle_positions, tr.axle_loads, v, s.zeta)
     f_hi = max(float(s.modes.f.max()), float(np.abs(sol.mu.imag).max()) / (2 * np.pi))
+    _check_samples(dt, t_end, f_hi, s.modes.n_modes, v[0])
     dt = _check_dt(dt, f_hi)
     t_pass = (tr.length + s.bridge.span) / v[0]
-    if t_end is None:
-        t_end = t_pass + max(3.0 / float(s.modes.f[0]), 0.5)
-    elif not (float(t_end) > 0):
-        raise bad_value("t_end", t_end, "give a positive end time in s")
-    t = np.arange(0.0, float(t_end) + 0.5 * dt, dt)
+    t = np.arange(0.0, t_end + 0.5 * dt, dt)
     q, qdd = time_history(sol, 0, t, (0, 2))
     pk = PeakResult.from_search(peaks(sol, s.phi_obs))
     return TimeResponse(
@@ -189,6 +237,33 @@ def _simulate_mf(
     )
 
 
+def _history_until(h: dict, s: Setup, P: FloatArray, dt: float, t_end: float) -> dict:
+    """The coupled history cut at `t_end`, or continued to it at the spacing `dt` by the
+    bridge's exact modal free vibration from its state when the last wheel left (the train is
+    off the span: contact forces are the static loads, vehicle DOFs NaN, not computed)."""
+    t = np.asarray(h["t"])
+    n_more = int(math.floor((t_end - h["t_exit"]) / dt + 1e-9))
+    if n_more <= 0:
+        keep = t <= t_end * (1 + 1e-12)
+        return {**h, "t": t[keep], **{k: np.asarray(h[k])[:, keep] for k in _TIME_ROWS if k in h}}
+    tau = dt * np.arange(1, n_more + 1)
+    q, qdd = free_vibration_history(s.modes, s.zeta, h["q_exit"], h["qd_exit"], tau)
+    out = {**h, "t": np.concatenate([t, h["t_exit"] + tau])}
+    out["q"] = np.hstack([h["q"], q])
+    out["qdd"] = np.hstack([h["qdd"], qdd])
+    if "contact" in h:
+        static = np.repeat(np.asarray(P, dtype=float)[:, None], n_more, axis=1)
+        out["contact"] = np.hstack([h["contact"], static])
+    if "y" in h:
+        y = np.asarray(h["y"])
+        out["y"] = np.hstack([y, np.full((y.shape[0], n_more), np.nan)])
+    return out
+
+
+#: the history rows with time along their last axis
+_TIME_ROWS = ("q", "qdd", "contact", "y")
+
+
 def _simulate_tbi(
     s: Setup,
     tr: Train,
@@ -202,8 +277,10 @@ def _simulate_tbi(
     ivp_spp: float = 60.0,
     limits: _limits.Limits | None = None,
     records: list[dict] | None = None,
+    t_end: float | None = None,
 ) -> TimeResponse:
-    """Interaction models: the coupled history (fixed-step or ivp) and its peaks."""
+    """Interaction models: the coupled history (fixed-step or ivp) up to `t_end` (the bridge's
+    exact free vibration after the last wheel leaves) and its peaks."""
     pb = coupled_problem(s, tr, lm, convective, sim_wheel_mass)
     if method == "ivp":
         pk = pb.ivp(float(v[0]), s.phi_obs, samples_per_period=ivp_spp)
@@ -211,7 +288,11 @@ def _simulate_tbi(
         pk = pb.fixed_step(
             v, s.phi_obs, steps_per_period=steps_per_period, record=True, limits=limits
         )
-    h = pk.history
+    h = (
+        pk.history
+        if t_end is None
+        else _history_until(pk.history, s, pb.vs.P, float(pk.dt[0]), t_end)
+    )
     ok, msg, events = contact_loss(lm.name, tr.name, v, pk)
     info = run_info(
         s,

@@ -185,7 +185,11 @@ def lowpass_peak(t: np.ndarray, y: np.ndarray) -> float:
 
 
 def simulate(n_modes: int, method: str = "fixed-step"):
-    return mt.simulate(BRIDGE, VEHICLE, V, model="QC", n_modes=n_modes, points=[MID], method=method)
+    """The passage up to the vehicle's exit at L/v (the FE reference's window; the history
+    would otherwise go on with the bridge's free vibration)."""
+    return mt.simulate(
+        BRIDGE, VEHICLE, V, model="QC", n_modes=n_modes, points=[MID], method=method, t_end=T_CROSS
+    )
 
 
 def modal_grid(r) -> tuple[np.ndarray, float]:

@@ -595,8 +595,14 @@ def fixed_step(
         max_body_acc=units.max_body,
         n_steps=plan.n_steps,
         dt=plan.dt,
-        history=None if hist is None else hist.arrays(),
+        history=None if hist is None else _with_exit(hist.arrays(), t_exit, qt, qtd),
     )
+
+
+def _with_exit(history: dict, t_exit: FloatArray, q: FloatArray, qd: FloatArray) -> dict:
+    """The history (first speed) with the bridge state when the last wheel leaves the span:
+    ``t_exit`` [s], ``q_exit``, ``qd_exit`` (n_m,), from which its free vibration goes on."""
+    return {**history, "t_exit": float(t_exit[0]), "q_exit": q[0].copy(), "qd_exit": qd[0].copy()}
 
 
 def _run_fixed_step(args):

@@ -221,5 +221,13 @@ def ivp(
         max_body_acc=max_body,
         n_steps=nfev,
         dt=np.array([h]),
-        history={"t": t, "q": Q.T, "qdd": QDD.T, "y": np.concatenate(samples["y"]).T},
+        history={
+            "t": t,
+            "q": Q.T,
+            "qdd": QDD.T,
+            "y": np.concatenate(samples["y"]).T,
+            "t_exit": float(t_end),
+            "q_exit": np.array(q_end, dtype=float),
+            "qd_exit": np.array(qd_end, dtype=float),
+        },
     )
