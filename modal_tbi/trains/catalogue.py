@@ -136,6 +136,13 @@ def load_train(name_or_path: str | PathLike[str] | Train | TrainSet) -> Train | 
             "give a catalogue name, 'regular:N,d,P' or the path of a .toml/.csv file",
         )
     key = name_or_path.strip()
+    if not key:
+        raise bad_value(
+            "train",
+            name_or_path,
+            "the name is empty: give a catalogue name (modal-tbi trains lists them), "
+            "'regular:N,d,P' or the path of a .toml/.csv file",
+        )
     entry = _catalogue().get(key.lower())
     if entry is not None:
         return _build(entry)

@@ -676,3 +676,10 @@ def test_data_file_reader_names_the_file_for_every_failure(tmp_path, monkeypatch
     monkeypatch.setattr(_toml, "MAX_TOML_BYTES", 2**20)
     with pytest.raises(DataFileError, match="deep.toml: is nested too deeply"):
         train_from_toml(deep)
+
+
+@pytest.mark.parametrize("name", ["", "   "])
+def test_empty_train_name_says_so(name):
+    """An empty name is not 'not in the catalogue': the message says it is empty."""
+    with pytest.raises(InvalidModelError, match="the name is empty"):
+        load_train(name)
