@@ -2,8 +2,9 @@
 as written, and the numbers their comments quote are checked.
 
 Blocks are taken from the README text itself, so an example edited there is tested as edited.
-The ``--deck-max`` HSLM-A sweep (minutes) runs only in the slow set; the set-up lines'
-``pip install`` parts are not repeated (the suite runs inside that install).
+The ``--deck-max`` HSLM-A sweep (minutes before the envelope search, now seconds) runs in its
+own test, which checks the deck maximum and its position that the README quotes; the set-up
+lines' ``pip install`` parts are not repeated (the suite runs inside that install).
 """
 
 from __future__ import annotations
@@ -67,7 +68,7 @@ def _run_line(line: str, capsys) -> tuple[int, str]:
 
 
 def test_cli_examples_run(tmp_path, monkeypatch, capsys, mplcleanup):
-    """Every `modal-tbi` line of the README (but the minutes-long deck-max sweep) exits 0 and
+    """Every `modal-tbi` line of the README (but the deck-max sweep, tested below) exits 0 and
     writes what it says; fit-damping prints the quoted dzeta = 0.60 %."""
     monkeypatch.chdir(tmp_path)
     outputs = {}
@@ -82,9 +83,20 @@ def test_cli_examples_run(tmp_path, monkeypatch, capsys, mplcleanup):
     assert round(dz, 2) == 0.60
 
 
-@pytest.mark.slow
 def test_cli_deck_max_example_runs(tmp_path, monkeypatch, capsys):
+    """The deck-max line prints the deck maximum and where it is, as the README quotes them."""
     monkeypatch.chdir(tmp_path)
-    for line in _cli_lines():
-        if any(flag in line for flag in SLOW_LINES):
-            _run_line(line, capsys)
+    raws = [r for b in _blocks("sh") for r in b.splitlines() if any(f in r for f in SLOW_LINES)]
+    assert raws
+    for raw in raws:
+        line = raw.split("#", 1)[0].strip()
+        out = _run_line(line, capsys)[1]
+        quoted = re.search(r"# ([0-9.]+) m/s\^2 at ([0-9.]+) km/h, x = ([0-9.]+) m", raw)
+        assert quoted, raw
+        acc, kmh, x = quoted.groups()
+        found = re.search(
+            r"MF: peak \|a\| = ([0-9.]+) m/s\^2 at ([0-9.]+) km/h \(x = ([0-9.]+) m\)", out
+        )
+        assert found, out
+        assert float(found.group(1)) == pytest.approx(float(acc), abs=0.005)
+        assert float(found.group(2)) == float(kmh) and float(found.group(3)) == float(x)
