@@ -41,6 +41,12 @@ v = np.arange(140, 421, 1.0) / 3.6
 def run():
     return mt.sweep("erri-d214-10m", "HSLM-A", v).peak()
 """,
+    "hslm_a_three_points_orrvik": """
+import numpy as np, modal_tbi as mt
+v = np.arange(140, 421, 1.0) / 3.6
+def run():
+    return mt.sweep("orrvik", "HSLM-A", v, points=[3.8, 7.6, 11.4]).peak()
+""",
     "rb2_ice2_sweep": """
 import numpy as np, modal_tbi as mt
 v = np.arange(150, 351, 1.0) / 3.6

@@ -1,0 +1,1 @@
+"""The randomized bad-input campaign of the command line (see tests/test_cli_campaign.py)."""
