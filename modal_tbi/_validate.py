@@ -36,11 +36,23 @@ def check_int(value: Any, parameter: str, low: int, high: int | None, fix: str) 
     return value
 
 
+#: the magnitudes a positive physical input may have: beyond them products of a few such
+#: numbers overflow (or underflow) double precision in the computation
+MAGNITUDE = (1e-30, 1e30)
+
+
 def positive(parameter: str, value: Any, unit: str) -> float:
-    """A finite number > 0 in `unit`."""
+    """A finite number > 0 in `unit`, within `MAGNITUDE`."""
     v = _as_float(parameter, value, f"give a positive number in {unit}")
     if not math.isfinite(v) or v <= 0:
         raise bad_value(parameter, value, f"give a positive, finite number in {unit}")
+    if not MAGNITUDE[0] <= v <= MAGNITUDE[1]:
+        raise bad_value(
+            parameter,
+            value,
+            f"give a positive number in {unit} between {MAGNITUDE[0]:g} and {MAGNITUDE[1]:g} "
+            "(beyond them the computation overflows): check the unit",
+        )
     return v
 
 

@@ -443,6 +443,33 @@ SLOW_REPRODUCTIONS = {
 }
 
 
+#: bugs the campaign found and that are fixed: their cases are back in the random set, and each
+#: reproduction now asserts the right behaviour as a regression test
+FIXED_BUGS = {
+    name: KNOWN_BUGS.pop(name)
+    for name in (
+        "fifo-output",  # refused before computing: 'is not a regular file'
+        "huge-fmax",  # positive numbers within 1e-30 .. 1e30 (`_validate.MAGNITUDE`)
+        "huge-steps-per-period",  # at most 1e9 steps per period (the estimate refuses far fewer)
+        "run-huge-speed",  # speeds above 1e4 m/s refused for the speed
+        "sweep-huge-speed",
+        "extreme-bridge",
+        "tiny-family-mass",
+        "many-frequencies",  # a bridge family of at most 1e5 bridges
+        "point-at-support",  # every mode has a node there: the response is zero
+        "progress-file-litter",  # the checkpoint is opened with the first finished row
+        "damping-curve-train-without-vehicle-data",  # checked once, before any row
+    )
+}
+
+
+@pytest.mark.parametrize("name", sorted(FIXED_BUGS))
+def test_fixed_bug_stays_fixed(name, tmp_path):
+    """The reproductions of the fixed bugs: exit 2 with one error line within 20 s (the zero
+    response at a support: exit 0, 0 m/s^2), nothing left behind."""
+    _check_reproduction(name, FIXED_BUGS[name], tmp_path)
+
+
 @pytest.mark.parametrize(
     "name",
     [
@@ -457,8 +484,12 @@ SLOW_REPRODUCTIONS = {
 def test_known_bug_reproduction(name, tmp_path):
     """Each bug the campaign found, reproduced as a subprocess: the right behaviour (exit 2
     within 20 s, one error line, no traceback) is asserted, so it fails now (strict xfail);
-    once fixed, remove the entry from KNOWN_BUGS (its cases come back into the random set)."""
-    _pred, _reason, argv, setup = KNOWN_BUGS[name]
+    once fixed, move the entry to FIXED_BUGS (its cases come back into the random set)."""
+    _check_reproduction(name, KNOWN_BUGS[name], tmp_path)
+
+
+def _check_reproduction(name, bug, tmp_path):
+    _pred, _reason, argv, setup = bug
     if setup == "fifo":
         os.mkfifo(tmp_path / "fifo.pdf")
     if setup == "huge-span-bridge":
@@ -490,6 +521,9 @@ def test_known_bug_reproduction(name, tmp_path):
     assert "Traceback" not in err
     if name in ("many-modes", "many-axles") and proc.returncode == 0:
         return  # finishing within the timeout is a fix too
+    if name == "point-at-support":
+        assert proc.returncode == 0 and "peak |a| = 0 m/s^2" in _out, (proc.returncode, lines)
+        return
     assert proc.returncode == 2, (proc.returncode, lines)
     assert len(lines) == 1 and lines[0].startswith("modal-tbi: error:"), lines
     if setup == "no-litter":

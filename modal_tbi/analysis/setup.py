@@ -74,11 +74,25 @@ def check_deck_max(deck_max: bool | str) -> bool | str:
     )
 
 
+#: the densest fixed step accepted [steps per period]: far beyond any accuracy need (the
+#: error at 10 steps is 2.4e-4, second order), and the step count must stay countable
+MAX_STEPS_PER_PERIOD = 1e9
+#: speeds above this are refused [m/s] (36 000 km/h: a unit error, not a train)
+MAX_SPEED = 1e4
+
+
 def check_steps(steps_per_period: float) -> None:
-    """The fixed-step density: at least 2 steps per period, finite."""
-    at_least(
+    """The fixed-step density: at least 2 steps per period, at most `MAX_STEPS_PER_PERIOD`."""
+    n = at_least(
         "steps_per_period", steps_per_period, 2.0, "use at least 2 steps per period (default 10)"
     )
+    if n > MAX_STEPS_PER_PERIOD:
+        raise bad_value(
+            "steps_per_period",
+            steps_per_period,
+            f"use at most {MAX_STEPS_PER_PERIOD:g} steps per period (default 10; 10 is accurate "
+            "to 2.4e-4)",
+        )
 
 
 def check_method(method: str) -> str:
@@ -96,6 +110,14 @@ def check_speeds(speeds: ArrayLike) -> FloatArray:
     if np.any(~np.isfinite(v)) or np.any(v <= 0):
         bad = v[~np.isfinite(v) | (v <= 0)][0]
         raise bad_value("speed", float(bad), "speeds must be positive (m/s in the API)")
+    if np.any(v > MAX_SPEED):
+        bad = float(v[v > MAX_SPEED][0])
+        raise bad_value(
+            "speed",
+            f"{bad:.4g} m/s ({bad * KMH_PER_MS:.4g} km/h)",
+            f"speeds above {MAX_SPEED:g} m/s are not train speeds: check the unit (km/h at the "
+            "command line, m/s in the API)",
+        )
     return v
 
 

@@ -8,7 +8,6 @@ with the result object's own writers.
 from __future__ import annotations
 
 import importlib.util
-import json
 import math
 import os
 import sys
@@ -17,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import _json
 from ..analysis.speeds import parse_range, parse_speeds
 from ..errors import InvalidModelError, MissingDependencyError, bad_value
 from ..units import KMH, KMH_PER_MS
@@ -66,6 +66,8 @@ def _check_out(
         raise bad_value(
             flag, path, "is a broken (or looping) symbolic link: remove it or choose another name"
         )
+    if p.exists() and not p.is_file():  # a named pipe or a device: writing it would block
+        raise bad_value(flag, path, "is not a regular file: choose a file name")
     if p.exists() and not force:
         raise bad_value(
             flag, path, "the file exists: choose another name or add --force to overwrite"
@@ -130,7 +132,7 @@ def _cmd_bridges(a) -> int:
 
     rows = list_bridges()
     if a.json:
-        print(json.dumps({"bridges": [{"name": n, "description": d} for n, d in rows]}))
+        print(_json.dumps({"bridges": [{"name": n, "description": d} for n, d in rows]}))
     else:
         for n, d in rows:
             print(f"{n:20s} {d}")
@@ -142,7 +144,7 @@ def _cmd_trains(a) -> int:
 
     rows = list_trains()
     if a.json:
-        print(json.dumps({"trains": [{"name": n, "description": d} for n, d in rows]}))
+        print(_json.dumps({"trains": [{"name": n, "description": d} for n, d in rows]}))
     else:
         for n, d in rows:
             print(f"{n:16s} {d}")
@@ -164,7 +166,7 @@ def _cmd_modes(a) -> int:
         ],
     }
     if a.json:
-        print(json.dumps(doc))
+        print(_json.dumps(doc))
     else:
         print(f"{b.name}: {ms.n_modes} modes")
         for row in doc["modes"]:
@@ -205,7 +207,7 @@ def _cmd_run(a) -> int:
 
         save(plot_passage(r)[0], plot)
     if a.json:
-        print(json.dumps(r.to_dict()))
+        print(_json.dumps(r.to_dict()))
     else:
         pa, pd = r.peak_acceleration, r.peak_displacement
         print(f"{r.bridge} / {r.train} / {r.model} at {a.speed:g} km/h ({r.info.n_modes} modes)")
@@ -249,7 +251,7 @@ def _cmd_sweep(a) -> int:
         save(plot_sweep(r, per_train=True), plot)
     doc = r.to_dict()
     if a.json:
-        print(json.dumps(doc))
+        print(_json.dumps(doc))
     else:
         print(
             f"{r.bridge} / {r.train}: {v.size} speeds {v[0] * KMH_PER_MS:g}-{v[-1] * KMH_PER_MS:g} km/h, "
@@ -302,7 +304,7 @@ def _cmd_fit_damping(a) -> int:
 
         save(plot_damping_fit(f), plot)
     if a.json:
-        print(json.dumps(f.to_dict()))
+        print(_json.dumps(f.to_dict()))
         return 0
     d = f.to_dict()
     print(
@@ -364,7 +366,7 @@ def _cmd_damping_curve(a) -> int:
 
         save(plot_damping_curve(res), plot)
     if a.json:
-        print(json.dumps({"rows": list(res.rows), "fits": res.fits}, default=float))
+        print(_json.dumps({"rows": list(res.rows), "fits": res.fits}))
     else:
         n_ok = res.fits.get("n_fitted", 0)
         print(
@@ -402,7 +404,7 @@ def _cmd_span_sweep(a) -> int:
 
         save(plot_span_sweep(rows)[0], plot)
     if a.json:
-        print(json.dumps({"rows": rows}, default=float))
+        print(_json.dumps({"rows": rows}))
     else:
         for r in rows:
             vals = ", ".join(
@@ -444,7 +446,7 @@ def _cmd_screen(a) -> int:
 
         save(r.plot(), plot)
     if a.json:
-        print(json.dumps(r.to_dict(), default=float, allow_nan=False))
+        print(_json.dumps(r.to_dict()))
         return 0
     print(
         f"{len(r.y)} runs, response: {r.response} (max over the speed range), mean {r.effects['mean']:.4g}"

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .. import _json
 from ..errors import InvalidModelError, MissingDependencyError
 from ..solvers.load_models import LOAD_MODELS
 from ..units import KMH_PER_MS, QUANTITIES
@@ -219,7 +220,7 @@ class TimeResponse:
             x_obs=self.x_obs,
             displacement=self.displacement,
             acceleration=self.acceleration,
-            meta=np.array(json.dumps(meta, default=float)),
+            meta=np.array(json.dumps(meta)),
             **extra,
         )
         return p
@@ -258,7 +259,7 @@ class TimeResponse:
             return self.to_csv(p)
         if suf == ".npz":
             return self.to_npz(p)
-        p.write_text(json.dumps(self.to_dict(), indent=2))
+        p.write_text(_json.dumps(self.to_dict(), indent=2))
         return p
 
     def plot(self, **kwargs: Any):
@@ -517,7 +518,7 @@ class SweepResult:
                 "train_set": self.train,
                 "trains": ",".join(self.train_names),
                 **_flat(self.info),
-                "info_json": json.dumps(_info_doc(self.info)),
+                "info_json": _json.dumps(_info_doc(self.info)),
             },
         )
         for q in ("acceleration", "displacement"):
@@ -530,7 +531,7 @@ class SweepResult:
         p = Path(path)
         suf = _check_suffix(p, (".json", ".csv", ".nc", ".npz"), "a sweep")
         if suf == ".json":
-            p.write_text(json.dumps(self.to_dict(), indent=2))
+            p.write_text(_json.dumps(self.to_dict(), indent=2))
         elif suf == ".csv":
             self.to_csv(p)
         elif suf == ".nc":

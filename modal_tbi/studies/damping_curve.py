@@ -15,7 +15,6 @@ length) and span / characteristic length L / d.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -24,10 +23,13 @@ from typing import Any
 
 import numpy as np
 
+from .. import _json
+from .._validate import check_int, positive
 from ..bridges import SimplySupportedBeam
 from ..codes import en1991_2 as ec
 from ..codes.erri_d214 import band_speeds
 from ..errors import InvalidModelError, MissingDependencyError, bad_value
+from ..solvers.load_models import get_load_model
 from ..trains import Train, characteristic_length, load_train
 from .damping_fit import CRITERIA, _interaction_model, fit_additional_damping
 from .runner import data_digest, run_tasks, task_key
@@ -60,6 +62,11 @@ FIELDS = (
 ROW_SCHEMA = "damping-curve/2"
 
 
+#: the largest bridge family `bridge_family` builds (a study of that many bridges x trains
+#: takes hours on a workstation: split it)
+MAX_FAMILY = 100_000
+
+
 def bridge_family(
     spans: Sequence[float],
     n_frequencies: int = 3,
@@ -86,6 +93,19 @@ def bridge_family(
         Bridge specifications (``name``, ``span_m``, ``EI_Nm2``, ``mass_kg_per_m``,
         ``damping_percent``, ``f1_hz``), picklable and JSON-able.
     """
+    spans = [positive("spans", L, "m") for L in spans]
+    masses = [positive("masses", m, "kg/m") for m in masses]
+    n_frequencies = check_int(
+        n_frequencies, "frequencies", 1, None, "give a whole number of frequencies >= 1"
+    )
+    size = len(spans) * n_frequencies * len(masses)
+    if size > MAX_FAMILY:
+        raise bad_value(
+            "frequencies",
+            n_frequencies,
+            f"{len(spans)} spans x {n_frequencies} frequencies x {len(masses)} masses = {size:g} "
+            f"bridges is more than the {MAX_FAMILY:g} a family may hold: split the study",
+        )
     out = []
     for L in spans:
         lo, up = ec.first_frequency_limits_hz(L)
@@ -257,9 +277,7 @@ class CurveResult:
             self.to_xarray().to_netcdf(p)
             return p
         if suf == ".json":
-            p.write_text(
-                json.dumps({"rows": list(self.rows), "fits": self.fits}, indent=1, default=float)
-            )
+            p.write_text(_json.dumps({"rows": list(self.rows), "fits": self.fits}, indent=1))
             return p
         raise bad_value("out", str(path), "use a .csv, .json or .nc file")
 
@@ -314,7 +332,12 @@ def damping_curve(
         raise bad_value("trains", [], "give at least one train, e.g. ICE2")
     # unknown names: one error with a suggestion, before any work; the data (not only the
     # name or path) of every train goes into the checkpoint key
-    train_data = {i: data_digest(load_train(t)) for i, t in enumerate(trains)}
+    loaded = [load_train(t) for t in trains]
+    for name, tr in zip(trains, loaded, strict=True):
+        if not isinstance(tr, Train):
+            raise bad_value("trains", name, "give single trains (list the trains of a set)")
+        get_load_model(model).build(tr)  # a train the model cannot represent: one error now
+    train_data = {i: data_digest(tr) for i, tr in enumerate(loaded)}
     tasks = []
     for b in bridges:
         for i, t in enumerate(trains):

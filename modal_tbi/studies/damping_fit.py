@@ -20,7 +20,6 @@ the exact MF solver, so a fit costs little more than the TBI sweep.
 from __future__ import annotations
 
 import csv
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,6 +28,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import optimize
 
+from .. import _json
 from .._version import __version__
 from ..analysis import sweep
 from ..bridges import Bridge, load_bridge
@@ -248,7 +248,7 @@ class DampingFit:
         p = Path(path)
         suf = p.suffix.lower()
         if suf == ".json":
-            p.write_text(json.dumps(self.to_dict(), indent=2))
+            p.write_text(_json.dumps(self.to_dict(), indent=2))
             return p
         if suf == ".csv":
             return self.to_csv(p)

@@ -387,7 +387,7 @@ def _run(tasks, func, executor, workers, ck, lock, progress) -> list[dict[str, A
         )
     todo = [t for t in tasks if t["key"] not in done]
     bar = _progress(len(todo), progress)
-    fh = ck.open("ab") if ck else None
+    fh = None  # opened with the first finished row: nothing is written if nothing is done
     own = None
     futures: list = []
     try:
@@ -416,6 +416,8 @@ def _run(tasks, func, executor, workers, ck, lock, progress) -> list[dict[str, A
             line = json.dumps(row, default=_plain)
             row = json.loads(line)
             done[row["key"]] = row
+            if ck and fh is None:
+                fh = ck.open("ab")
             if fh:
                 fh.write(line.encode() + b"\n")  # one write per row: a kill truncates one line
                 fh.flush()

@@ -8,7 +8,6 @@ reduction of every interaction model against MF.
 from __future__ import annotations
 
 import csv
-import json
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -16,6 +15,8 @@ from typing import Any
 
 import numpy as np
 
+from .. import _json
+from .._validate import positive
 from ..analysis import sweep
 from ..codes import en1991_2 as ec
 from ..codes.erri_d214 import band_speeds
@@ -48,9 +49,10 @@ def span_sweep(
     (executor, workers, checkpoint, progress); a checkpoint key is the digest of every input
     of the row (`runner.task_key`), so a resumed run with other options recomputes.
     """
+    mass_per_length = positive("mass", mass_per_length, "kg/m")
     bridges = []
     for L in spans:
-        lo, up = ec.first_frequency_limits_hz(L)
+        lo, up = ec.first_frequency_limits_hz(positive("spans", L, "m"))
         f1 = math.sqrt(lo * up)
         EI = mass_per_length * (2 * math.pi * f1 * L**2 / math.pi**2) ** 2
         bridges.append(
@@ -109,7 +111,7 @@ def write_span_rows(rows: list[dict[str, Any]], path: str | Path) -> Path:
             w.writeheader()
             w.writerows(rows)
     elif out.suffix.lower() == ".json":
-        out.write_text(json.dumps(rows, indent=1, default=float))
+        out.write_text(_json.dumps(rows, indent=1))
     else:
         raise bad_value("--out", str(out), "use a .csv or .json file")
     return out

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from .. import _limits
-from .._validate import check_int
+from .._validate import check_int, positive
 from ..errors import DataFileError, bad_value
 from ..units import KN
 from .io import (
@@ -304,6 +304,7 @@ def regular_train(
             raise bad_value(parameter, value, f"give a positive number in {unit}")
         if not math.isfinite(float(value)) or float(value) <= 0.0:
             raise bad_value(parameter, value, f"the {parameter} must be finite and > 0 {unit}")
+        positive(parameter, value, unit)  # and within the magnitudes a computation can hold
     d, p = float(spacing), float(load)
     if name is None:
         name = f"regular:{n},{d:g},{p / KN:g}"

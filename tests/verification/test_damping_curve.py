@@ -9,7 +9,7 @@ import pytest
 
 from modal_tbi.cli import main
 from modal_tbi.codes import en1991_2 as ec
-from modal_tbi.errors import ContactLossWarning
+from modal_tbi.errors import ContactLossWarning, InvalidModelError
 from modal_tbi.studies.damping_curve import FIELDS, bridge_family, damping_curve, dimensionless
 from modal_tbi.studies.runner import run_tasks
 from modal_tbi.studies.span_sweep import span_sweep
@@ -125,13 +125,15 @@ def test_damping_curve_cli(capsys, tmp_path):
     assert main(["damping-curve", "--spans", "abc"]) == 2
 
 
-def test_model_errors_are_recorded_not_fatal():
-    """RB2 cannot model the articulated Eurostar: the row records the error, the batch goes on."""
+def test_a_train_the_model_cannot_represent_is_refused_before_any_row():
+    """RB2 cannot model the articulated Eurostar.  This used to be recorded as an error in every
+    row while the batch exited 0 (issue 13: errors hidden in the rows); it is known before any
+    work, so it is one input error naming the model and the train."""
     fam = bridge_family([12.0], 1, (15e3,))
-    res = damping_curve(
-        fam, trains=("Eurostar",), model="RB2", speeds=V, executor="serial", progress=False
-    )
-    assert res.rows[0]["message"].startswith("error:") and res.rows[0]["delta_zeta_percent"] is None
+    with pytest.raises(InvalidModelError, match="RB2.*Eurostar|Eurostar.*RB2"):
+        damping_curve(
+            fam, trains=("Eurostar",), model="RB2", speeds=V, executor="serial", progress=False
+        )
 
 
 def test_contact_loss_is_a_row_field(tmp_path):
@@ -206,8 +208,7 @@ def test_checkpoint_keys_cover_every_input(monkeypatch, tmp_path):
     name|train|model|criterion|first:last:count missed the damping, the inner speeds, the mode
     rule and the train's data): bridge type, an inner speed, n_modes, model, criterion, the
     contents of a train file under the same path; span sweeps alike.  Same inputs, same keys."""
-    from modal_tbi.trains import load_train
-    from modal_tbi.trains.io import write_train_toml
+    from modal_tbi.trains import DATA_DIR
 
     fam = bridge_family([10.0], 1, (15e3,))
     base = dict(speeds=V, executor="serial")
@@ -224,11 +225,14 @@ def test_checkpoint_keys_cover_every_input(monkeypatch, tmp_path):
         ((fam,), {**base, "criterion": "envelope"}),
     ]:
         assert _keys(monkeypatch, damping_curve, *args, **kw) != ref, kw
+    # a train file with vehicle data (the model's needs are checked before any row): the
+    # catalogue's Yang & Wu sprung mass, for QC; its suspension stiffness changed in place
     train = tmp_path / "t.toml"
-    write_train_toml(load_train("ICE2"), train)
-    k1 = _keys(monkeypatch, damping_curve, fam, trains=(str(train),), **base)
-    train.write_text(train.read_text().replace("196.0", "197.0", 1))
-    assert _keys(monkeypatch, damping_curve, fam, trains=(str(train),), **base) != k1
+    train.write_text((DATA_DIR / "yang-wu-2001-vehicle.toml").read_text())
+    qc = {**base, "model": "QC"}
+    k1 = _keys(monkeypatch, damping_curve, fam, trains=(str(train),), **qc)
+    train.write_text(train.read_text().replace("1595.0", "1596.0", 1))
+    assert _keys(monkeypatch, damping_curve, fam, trains=(str(train),), **qc) != k1
     s1 = _keys(monkeypatch, span_sweep, [10.0], speeds=V)
     assert _keys(monkeypatch, span_sweep, [10.0], speeds=V) == s1
     for kw in [{"bridge_type": "steel"}, {"models": ("MF",)}, {"mass_per_length": 1e4}]:
