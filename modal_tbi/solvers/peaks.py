@@ -29,6 +29,7 @@ from ..modes import ModeShapes
 from .moving_forces import _EXP_CLIP, MAX_SAMPLES, ModalSolution, _chunks, _homogeneous
 
 FloatArray = NDArray[np.float64]
+ComplexArray = NDArray[np.complex128]
 
 
 @dataclass(frozen=True)
@@ -557,6 +558,9 @@ def peaks(
         parts = (peaks(sol, phi_obs[env], **kw, envelope=True), peaks(sol, phi_obs[~env], **kw))
         return {p: _join_points(env, parts[0][p], parts[1][p]) for p in orders}
     sol, phi_obs = _contributing(sol, phi_obs)
+    if sol.s.shape[1] == 0:  # every point at a node of every mode (e.g. a support): y = 0
+        zero = np.zeros((sol.s.shape[0], phi_obs.shape[0]))
+        return {p: PeakSearch(value=zero, time=zero.copy()) for p in orders}
     grid = _grid(sol, samples_per_period)
     bounds = _interval_bounds(sol, phi_obs, orders, grid.dur)  # p -> (n_v, n_ev, n_obs)
     # 1. lower bound: midpoints and free-vibration probe, then the most promising intervals
@@ -707,5 +711,33 @@ def free_vibration_peaks(
             upd = m > val
             val = np.where(upd, m, val)
             arg = np.where(upd, tt[i], arg)
-        out[p] = (val, arg)
+        out[p] = _polish_free(Xp, s, phi_obs, val, arg, h)
     return out
+
+
+def _polish_free(
+    Xp: ComplexArray,
+    s: ComplexArray,
+    phi_obs: FloatArray,
+    val: FloatArray,
+    tau: FloatArray,
+    h: float,
+) -> tuple[FloatArray, FloatArray]:
+    """Newton's method on the exact free vibration ``Re(sum_m phi_om Xp_vm e^{s_m tau})`` from
+    its best samples `tau` (n_v, n_obs), steps limited to the sample spacing `h`: the sampled
+    maximum can be ``1 - cos(pi / samples_per_period)`` low (1.9 % at 16 samples)."""
+    terms = Xp[:, None, :] * phi_obs[None, :, :]  # (n_v, n_obs, n_m)
+    best_v, best_t = val.copy(), tau.copy()
+    t = tau.copy()
+    sgn = None
+    for _ in range(6):
+        e = terms * np.exp(s[None, None, :] * t[..., None])
+        y0, y1, y2 = ((e * s**k).sum(-1).real for k in (0, 1, 2))
+        sgn = np.sign(y0) if sgn is None else sgn
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = np.where(sgn * y2 < 0, -y1 / y2, sgn * np.sign(y1) * 0.25 * h)
+        t = np.maximum(t + np.clip(np.nan_to_num(step), -h, h), 0.0)
+        yv = np.abs((terms * np.exp(s[None, None, :] * t[..., None])).sum(-1).real)
+        better = yv > best_v
+        best_v, best_t = np.where(better, yv, best_v), np.where(better, t, best_t)
+    return best_v, best_t

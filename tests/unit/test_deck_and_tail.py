@@ -185,17 +185,15 @@ def test_interaction_history_continues_after_exit(method, train, model):
         mt.simulate("erri-d214-10m", train, 250 * KMH, t_end=-1.0, **kw)
 
 
-def _raw_history(method, train, model):
+def _raw_history(method, train, model, n_modes=2, speed=250 * KMH):
     from modal_tbi.analysis.solve import coupled_problem
     from modal_tbi.solvers.load_models import get_load_model
 
-    s = setup("erri-d214-10m", 2, None, 0.0, None, False)
+    s = setup("erri-d214-10m", n_modes, None, 0.0, None, False)
     pb = coupled_problem(s, load_train(train), get_load_model(model), True, True)
     if method == "ivp":
-        return pb.ivp(250 * KMH, s.phi_obs).history
-    return pb.fixed_step(
-        np.array([250 * KMH]), s.phi_obs, steps_per_period=10.0, record=True
-    ).history
+        return pb.ivp(speed, s.phi_obs).history
+    return pb.fixed_step(np.array([speed]), s.phi_obs, steps_per_period=10.0, record=True).history
 
 
 def test_csv_and_netcdf_carry_the_run_metadata(tmp_path):
@@ -247,10 +245,31 @@ def test_dt_of_an_interaction_model_is_refused():
 
 
 def test_absurd_speed_is_named_before_any_allocation():
-    """`run --speed 1e9` (km/h): refused for the speed (its default sampling would need ~1e9
-    samples) before the time axis is allocated (was 8 GB of np.arange, then a dt message
-    naming a parameter the command line does not have)."""
-    with pytest.raises(mt.InvalidModelError, match="speed=.*check the speed"):
+    """`run --speed 1e9` (km/h): refused for the speed before the time axis is allocated (was
+    8 GB of np.arange, then a dt message naming a parameter the command line does not have);
+    a too fine explicit dt is refused for dt, before allocating."""
+    with pytest.raises(mt.InvalidModelError, match="speed=.*not train speeds"):
         mt.simulate("ava", "ICE2", 1e9 * KMH)
     with pytest.raises(mt.InvalidModelError, match="dt=.*output samples"):
         mt.simulate("ava", "ICE2", 50.0, dt=1e-9)
+
+
+@pytest.mark.filterwarnings("ignore::modal_tbi.errors.AccuracyWarning")  # 1 mode < EN's 3
+def test_interaction_peak_in_the_free_vibration_is_polished():
+    """A single sprung mass at 300 km/h on the 10 m beam (1 mode): the acceleration peak comes
+    after the exit.  It equals the maximum of an independent solve_ivp integration of the free
+    modal equation from the exit state, sampled at 1/4000 of the period (sampling shortfall
+    1 - cos(pi/4000) = 3e-7; rtol 1e-6), at the same time (1e-4 s).  The tail search used to
+    take its best sample at 16 per period without polishing: up to 1.9 % low (0.5 % here)."""
+    v = 300 * KMH
+    r = mt.simulate("erri-d214-10m", "yang-wu-2001-vehicle", v, model="QC", n_modes=1)
+    h = _raw_history("fixed-step", "yang-wu-2001-vehicle", "QC", n_modes=1, speed=v)
+    s = setup("erri-d214-10m", 1, None, 0.0, None, False)
+    T = 1.0 / s.modes.f[0]
+    tau = np.arange(0.0, 3 * T, T / 4000)
+    _, qdd = _free_ivp(s, h["q_exit"], h["qd_exit"], tau)
+    acc = np.abs(s.phi_obs @ qdd)[0]
+    pk = r.peak_acceleration
+    assert pk.t > h["t_exit"]
+    assert pk.value == pytest.approx(acc.max(), rel=1e-6)
+    assert pk.t == pytest.approx(h["t_exit"] + tau[np.argmax(acc)], abs=1e-4)
