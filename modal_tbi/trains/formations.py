@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from .. import _limits
-from .._validate import check_int, positive
+from .._validate import MAGNITUDE, check_int, positive
 from ..errors import DataFileError, bad_value
 from ..units import KN
 from .io import (
@@ -326,6 +326,14 @@ def parse_regular(text: str, spec: str) -> Train:
         raise bad_value("train", text, fix + ", e.g. regular:20,10,200") from None
     if not n_float.is_integer():
         raise bad_value("train", text, "N must be a whole number of axles, e.g. regular:20,10,200")
+    for part, value, unit in (("d", d, "m"), ("P", p, "kN")):
+        if not (math.isfinite(value) and MAGNITUDE[0] <= value <= MAGNITUDE[1]):
+            raise bad_value(
+                "train",
+                text,
+                f"{part} must be a positive number in {unit} (at most {MAGNITUDE[1]:g}), "
+                "e.g. regular:20,10,200",
+            )
     return regular_train(int(n_float), d, p * KN, name=text)
 
 

@@ -77,3 +77,11 @@ def test_damping_curve_refuses_a_train_the_model_cannot_represent():
         damping_curve(fam, trains=["HSLM-A1"], model="SIM", executor="serial", progress=False)
     with pytest.raises(InvalidModelError, match="single trains"):
         damping_curve(fam, trains=["HSLM-A"], model="SIM", executor="serial", progress=False)
+
+
+@pytest.mark.parametrize("text, part", [("regular:3,1e308,170", "d"), ("regular:3,20,-5", "P")])
+def test_regular_train_names_the_part_of_its_text(text, part):
+    """`regular:3,1e308,170` overflowed into 'Vehicle.axle_positions=array([inf])' (an API name,
+    not what the user wrote): the message names the train text and its part."""
+    with pytest.raises(InvalidModelError, match=f"train='{text}'.*{part} must be a positive"):
+        mt.load_train(text)
