@@ -199,3 +199,23 @@ def test_coupled_problem_ivp_forwards_its_options():
     c = ivp(pb, 250 / 3.6, phi).acceleration
     np.testing.assert_allclose(a, b, rtol=1e-12)
     assert not np.allclose(a, c, rtol=1e-9, atol=0)
+
+
+def test_ivp_sampled_peak_at_the_last_or_first_sample_is_that_sample():
+    """The ivp path's sampled peaks: a maximum at the first or last sample has one neighbour
+    and is taken as it is (no parabola), an inner one is the vertex of the parabola through
+    its neighbours.  Reference: hand values (a rising ramp ends at 3; the samples of -(t-1)^2
+    + 4 at t = 0, 0.5, 1.5 have their vertex 4 at t = 1).  Killed mutant: the clip bound of
+    the neighbours' index moved past the end (IndexError at the last sample)."""
+    from modal_tbi.solvers.interaction.ivp import _sampled_peaks
+
+    t = np.array([0.0, 1.0, 2.0])
+    ramp = np.array([[1.0], [2.0], [3.0]])  # (n_t, n_m): one mode, phi = 1
+    best, best_t = _sampled_peaks(t, ramp, ramp[::-1], np.ones((1, 1)), 1.0)
+    assert best[0][0, 0] == 3.0 and best_t[0][0, 0] == 2.0  # last sample
+    assert best[2][0, 0] == 3.0 and best_t[2][0, 0] == 0.0  # first sample
+    t = np.array([0.0, 0.5, 1.0])
+    y = -((t + 0.25 - 1.0) ** 2) + 4.0  # samples at tau = -0.75, -0.25, 0.25 around the vertex
+    best, best_t = _sampled_peaks(t, y[:, None], y[:, None], np.ones((1, 1)), 0.5)
+    assert best[0][0, 0] == pytest.approx(4.0, rel=1e-12)
+    assert best_t[0][0, 0] == pytest.approx(0.75, abs=1e-12)
