@@ -33,9 +33,6 @@ FloatArray = NDArray[np.float64]
 TBI_METHODS = ("fixed-step", "ivp")
 #: points of the output grid along the deck for ``deck_max``
 DECK_POINTS = 51
-#: the values of ``deck_max``: False (the given points), True (every grid point searched),
-#: ``"envelope"`` (the maximum over the grid and where it is; `solvers.peaks.peaks`)
-DECK_MAX_MODES = (False, True, "envelope")
 #: the coarsest fixed step known to be accurate [steps per period of the highest frequency]:
 #: tests/verification/test_tbi.py measured the peak acceleration within 1.1e-3 of solve_ivp at
 #: 5 steps per period and 2.4e-4 at 10 (second order); with 6 modes on the ERRI 10 m beam a
@@ -62,7 +59,8 @@ class Setup:
 
 
 def check_deck_max(deck_max: bool | str) -> bool | str:
-    """False, True or ``"envelope"``."""
+    """``deck_max``: False (the given points), True (every grid point searched) or
+    ``"envelope"`` (the maximum over the grid and where it is; `solvers.peaks.peaks`)."""
     if isinstance(deck_max, bool | np.bool_):
         return bool(deck_max)
     if isinstance(deck_max, str) and deck_max == "envelope":
