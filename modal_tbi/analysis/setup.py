@@ -56,6 +56,9 @@ class Setup:
     #: deck_max="envelope": the grid points where only the maximum over the points is searched
     #: (the user's `points` are searched in full); None otherwise
     envelope: NDArray[np.bool_] | None = None
+    #: deck_max (True or "envelope"): the deck grid's points that are not the user's `points`
+    #: (the speed refinement treats their maximum as one curve); None otherwise
+    deck: NDArray[np.bool_] | None = None
 
 
 def check_deck_max(deck_max: bool | str) -> bool | str:
@@ -156,6 +159,7 @@ def setup(
         x_obs=x,
         phi_obs=ms.phi(x).T,
         envelope=_envelope_points(x, points) if mode == "envelope" else None,
+        deck=_envelope_points(x, points) if mode else None,
     )
 
 

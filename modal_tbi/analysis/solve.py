@@ -42,8 +42,11 @@ def sweep_peaks(
     steps_per_period: float,
     n_workers: int,
     limits: _limits.Limits | None = None,
+    v_ref: float | None = None,
 ) -> PeakResult:
-    """Peaks of `train` at the speeds `v` [m/s] under load model `lm`."""
+    """Peaks of `train` at the speeds `v` [m/s] under load model `lm` (interaction models:
+    the step in train position set by `v_ref`, default the lowest speed; see
+    `fixed_step_sweep`)."""
     if not lm.interaction:
         sol = solve_modal(s.modes, train.axle_positions, train.axle_loads, v, s.zeta)
         search = peaks(
@@ -54,4 +57,6 @@ def sweep_peaks(
         )
         return PeakResult.from_search(search)
     pb = coupled_problem(s, train, lm, convective, sim_wheel_mass)
-    return fixed_step_sweep(pb, v, s.phi_obs, steps_per_period, n_workers, limits=limits)
+    return fixed_step_sweep(
+        pb, v, s.phi_obs, steps_per_period, n_workers, limits=limits, v_ref=v_ref
+    )

@@ -6,6 +6,8 @@ import os
 import warnings
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import replace
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +23,7 @@ from ..solvers.moving_forces import mf_resources
 from ..solvers.peaks import PeakResult
 from ..trains import Train, TrainSet
 from ..units import KMH_PER_MS
+from . import refine as refine_
 from .setup import (
     Setup,
     check_speeds,
@@ -52,6 +55,8 @@ def sweep(
     sim_wheel_mass: bool = True,
     steps_per_period: float = 10.0,
     limits: _limits.Limits | None = None,
+    refine: bool = False,
+    refine_threshold: float = refine_.THRESHOLD,
 ) -> SweepResult:
     """Peak deck acceleration and displacement per speed (and per train for a set).
 
@@ -84,6 +89,17 @@ def sweep(
         Resource limits (default: `modal_tbi._limits`, or the environment variables
         ``MODAL_TBI_MAX_MEMORY_GIB`` / ``MODAL_TBI_MAX_EVALUATIONS``): a sweep estimated to
         need more memory or work is refused before it starts.
+    refine : bool
+        Locate every local maximum over speed between the grid speeds (per train, quantity
+        and output point, the deck grid's maximum as one curve; resonance speeds d f_n / k the
+        grid shows only as a shoulder included) to `refine.SPEED_TOL_KMH` (0.01 km/h) or a
+        relative `refine.PEAK_RTOL` (1e-4), by a batched derivative-free search with the same
+        solver (`modal_tbi.analysis.refine`).  `SweepResult.peak`, `critical_speed` and the
+        JSON peaks are then the refined values; the grid arrays are unchanged.
+    refine_threshold : float
+        The local maxima refined: those that may reach this fraction of their curve's grid
+        maximum (grid value plus its rise over the lower neighbour; default 0.9); 0 refines
+        every local maximum.
 
     Returns
     -------
@@ -99,6 +115,7 @@ def sweep(
     name, trains = train_list(train)
     v = check_speeds(speeds)
     check_steps(steps_per_period)
+    _check_refine(refine, refine_threshold)
     if samples_per_period < 4:
         raise bad_value("samples_per_period", samples_per_period, "use at least 4")
     n_workers = workers or min(4, os.cpu_count() or 1)
@@ -121,13 +138,7 @@ def sweep(
         n_workers=n_workers,
         limits=limits,
     )
-
-    def one(job: tuple[LoadModel, Train]) -> tuple[PeakResult, list]:
-        lm, tr = job
-        pk = sweep_peaks(s, tr, lm, v, **options)
-        _, _, events = contact_loss(lm.name, tr.name, v, pk)
-        return pk, events
-
+    one = partial(_job, s, v, options, refine_threshold if refine else None)
     jobs = [(lm, tr) for lm in lms for tr in trains]
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", ContactLossWarning)
@@ -154,6 +165,7 @@ def sweep(
         convective=convective,
         warnings=records,
         **({"deck_max": "envelope"} if s.envelope is not None else {}),
+        **({"refine": _refine_info(out, refine_threshold)} if refine else {}),
     )
     if messages:
         info = RunInfo(**{**info.to_dict(), "success": False, "message": "; ".join(messages)})
@@ -168,10 +180,118 @@ def sweep(
     )
 
 
-def _model_sweep(lm: LoadModel, part: list[tuple[PeakResult, list]]) -> tuple[ModelSweep, str]:
+def _check_refine(refine: bool, threshold: float) -> None:
+    if not isinstance(refine, bool | np.bool_):
+        raise bad_value("refine", refine, "use True or False")
+    if isinstance(threshold, bool) or not (
+        isinstance(threshold, int | float) and 0 <= threshold <= 1
+    ):
+        raise bad_value("refine_threshold", threshold, "give a fraction 0 ... 1 (default 0.9)")
+
+
+def _job(
+    s: Setup, v, options: dict, threshold: float | None, job: tuple[LoadModel, Train]
+) -> tuple[PeakResult, list, list, int]:
+    """One train under one load model: the grid's peaks, the contact-loss events, and (when
+    `threshold` is given) the refined maxima and the number of speeds that cost."""
+    lm, tr = job
+    pk = sweep_peaks(s, tr, lm, v, **options)
+    _, _, events = contact_loss(lm.name, tr.name, v, pk)
+    found: list = []
+    n_eval = 0
+    if threshold is not None:
+        found, evaluations = _refine(s, lm, tr, v, pk, options, threshold)
+        n_eval = sum(speeds.size for speeds, _ in evaluations)
+        if pk.min_contact_ratio is not None:
+            found = _with_contact(lm.name, tr.name, found, [(v, pk), *evaluations], events)
+    return pk, events, found, n_eval
+
+
+def _with_contact(model: str, train: str, found: list, evaluations: list, events: list) -> list:
+    """The refined maxima with the minimum contact ratio at their speed; a maximum at a
+    tensile contact force is a contact-loss case (warned and appended to `events`, marked
+    ``"refined": True``)."""
+    ratio, axle, where = {}, {}, {}
+    for speeds, pk in evaluations:
+        for i, sp in enumerate(speeds):
+            ratio[float(sp)] = float(pk.min_contact_ratio[i])
+            axle[float(sp)], where[float(sp)] = (
+                int(pk.min_contact_axle[i]),
+                float(pk.min_contact_x[i]),
+            )
+    out = []
+    for p in found:
+        p = replace(p, min_contact_ratio=ratio[p.speed])
+        if p.min_contact_ratio < 0:
+            e = {
+                "train": train,
+                "speed_kmh": float(p.speed * KMH_PER_MS),
+                "axle": axle[p.speed],
+                "x_m": where[p.speed],
+                "min_contact_ratio": p.min_contact_ratio,
+                "refined": True,
+            }
+            if not any(abs(x["speed_kmh"] - e["speed_kmh"]) < 1e-9 for x in events):
+                events.append(e)
+                warnings.warn(
+                    f"{model}: tensile wheel-deck contact force (loss of contact) for train "
+                    f"{train} at the refined maximum at {e['speed_kmh']:.2f} km/h (F/P = "
+                    f"{p.min_contact_ratio:.3f}); results there are invalid",
+                    ContactLossWarning,
+                    stacklevel=3,
+                )
+        out.append(p)
+    return out
+
+
+def _refine(s: Setup, lm: LoadModel, tr: Train, v, pk: PeakResult, options: dict, threshold: float):
+    """The refined local maxima of one train and load model (`refine.refine`) and the
+    evaluations made, on the sweep's speeds sorted ascending."""
+    order = np.argsort(v, kind="stable")
+    vs = v[order]
+    grid = PeakResult(
+        acceleration=pk.acceleration[order],
+        displacement=pk.displacement[order],
+        acceleration_time=pk.acceleration_time[order],
+        displacement_time=pk.displacement_time[order],
+    )
+    distinct = np.concatenate([[True], np.diff(vs) > 0])  # repeated speeds: one bracket point
+    grid = PeakResult(*(getattr(grid, q)[distinct] for q in _PEAK_FIELDS))
+    candidates = refine_.resonance_speeds(tr, s.modes, vs[0], vs[-1])
+    return refine_.refine(
+        lambda sp: sweep_peaks(s, tr, lm, sp, v_ref=float(vs[0]), **options),
+        vs[distinct],
+        grid,
+        refine_.curves(s.x_obs, s.deck),
+        s.x_obs,
+        tr.name,
+        candidates,
+        threshold=threshold,
+    )
+
+
+_PEAK_FIELDS = ("acceleration", "displacement", "acceleration_time", "displacement_time")
+
+
+def _refine_info(out: list, threshold: float) -> dict:
+    """The refinement's tolerances and cost for ``info.extra["refine"]``."""
+    found = [p for _, _, f, _ in out for p in f]
+    return {
+        "speed_tol_kmh": refine_.SPEED_TOL_KMH,
+        "peak_rtol": refine_.PEAK_RTOL,
+        "threshold": threshold,
+        "n_evaluations": int(sum(n for _, _, _, n in out)),
+        "n_peaks": len(found),
+        "n_not_converged": sum(not p.converged for p in found),
+    }
+
+
+def _model_sweep(
+    lm: LoadModel, part: list[tuple[PeakResult, list, list, int]]
+) -> tuple[ModelSweep, str]:
     """Stack the per-train results of one load model: arrays (n_trains, n_obs, n_speeds)."""
-    events = [e for _, ev in part for e in ev]
-    pks = [pk for pk, _ in part]
+    events = [e for _, ev, _, _ in part for e in ev]
+    pks = [pk for pk, _, _, _ in part]
 
     def stack(name: str, transpose: bool = True):
         arrs = [getattr(pk, name) for pk in pks]
@@ -187,6 +307,7 @@ def _model_sweep(lm: LoadModel, part: list[tuple[PeakResult, list]]) -> tuple[Mo
         min_contact_ratio=stack("min_contact_ratio", transpose=False),
         max_body_acc=stack("max_body_acc", transpose=False),
         contact_loss=tuple(events),
+        refined=tuple(p for _, _, found, _ in part for p in found),
     )
     message = f"{lm.name}: loss of contact at {len(events)} train/speed case(s)" if events else ""
     return sweep_, message

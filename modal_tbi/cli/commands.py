@@ -242,6 +242,7 @@ def _cmd_sweep(a) -> int:
         convective=not a.no_convective,
         sim_wheel_mass=not a.no_sim_wheel_mass,
         steps_per_period=a.steps_per_period,
+        refine=a.refine,
     )
     if out:
         r.write(out)
@@ -267,6 +268,13 @@ def _cmd_sweep(a) -> int:
                 f"  {m}: peak |a| = {r.peak(m):.4g} m/s^2 at {r.critical_speed(m) * KMH_PER_MS:.1f} km/h"
                 f"{where}; peak |w| = {r.peak(m, 'displacement') * 1e3:.4g} mm"
             )
+            if r.refined:
+                g, gv, _ = r.best(m, grid=True)
+                n_max = len(r.refined_peaks(m))
+                print(
+                    f"      refined in speed ({n_max} maxim{'um' if n_max == 1 else 'a'} located); the grid's peak: "
+                    f"{g:.4g} m/s^2 at {gv * KMH_PER_MS:.1f} km/h"
+                )
             res = r.results[m]
             if res.min_contact_ratio is not None:
                 print(f"      min contact force / static load = {res.min_contact_ratio.min():.3f}")
@@ -276,10 +284,8 @@ def _cmd_sweep(a) -> int:
                 print(f"      reduction vs MF = {100 * doc['results'][m]['reduction_vs_mf']:.1f} %")
             if len(r.train_names) > 1:
                 for name in r.train_names:
-                    env = r.envelope(m, "acceleration", name)
-                    print(
-                        f"      {name:10s} {env.max():8.4g} m/s^2 at {r.critical_speed(m, train=name) * KMH_PER_MS:6.1f} km/h"
-                    )
+                    pk, vk, _ = r.best(m, "acceleration", name)
+                    print(f"      {name:10s} {pk:8.4g} m/s^2 at {vk * KMH_PER_MS:6.1f} km/h")
     return 0
 
 
@@ -296,6 +302,7 @@ def _cmd_fit_damping(a) -> int:
         criterion=a.criterion,
         n_modes=a.n_modes,
         fmax=a.fmax,
+        refine=not a.no_refine,
     )
     if out:
         f.write(out)
@@ -352,6 +359,7 @@ def _cmd_damping_curve(a) -> int:
         model=a.model,
         speeds=speeds,
         criterion=a.criterion,
+        refine=not a.no_refine,
         executor=a.scheduler,
         workers=a.workers,
         checkpoint=ck,

@@ -158,6 +158,12 @@ def _analysis_commands(sub) -> None:
     p.add_argument(
         "--models", default="MF", help=f"comma-separated load models: {','.join(MODELS)}"
     )
+    p.add_argument(
+        "--refine",
+        action="store_true",
+        help="locate every local maximum between the grid speeds (to 0.01 km/h or 1e-4): the "
+        "peaks and critical speeds reported are then the refined ones",
+    )
     _analysis_args(p)
 
 
@@ -175,6 +181,7 @@ def _study_commands(sub) -> None:
         choices=list(CRITERIA),
         help="ERRI D214 highest peak (default), one value per resonance order, or least squares",
     )
+    _no_refine_arg(p)
     _mode_args(p)
     p.add_argument(
         "--out", metavar="FILE", help="write the fit (.json: the --json document; .csv: per speed)"
@@ -220,6 +227,15 @@ def _batch_command(sub, name: str, helptext: str):
     return p
 
 
+def _no_refine_arg(p) -> None:
+    p.add_argument(
+        "--no-refine",
+        action="store_true",
+        help="match and report the peaks of the speed grid (default: refined between the "
+        "grid speeds)",
+    )
+
+
 def _quiet_arg(p) -> None:
     p.add_argument(
         "--quiet",
@@ -241,6 +257,7 @@ def _batch_commands(sub) -> None:
         "--frequencies", type=_positive_int, default=3, help="first frequencies per span"
     )
     p.add_argument("--masses", default="10000,20000", help="masses per length [kg/m]")
+    _no_refine_arg(p)
     p = _batch_command(sub, "span-sweep", "peak response per span and model (ERRI style)")
     p.add_argument("--train", default="ICE2", help="catalogue train or train file")
     p.add_argument("--models", default="MF,SIM", help="comma-separated load models")

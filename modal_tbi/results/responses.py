@@ -33,6 +33,63 @@ class Peak:
 
 
 @dataclass(frozen=True)
+class RefinedPeak:
+    """A local maximum over speed of one train's peak response, located by the adaptive
+    refinement of a sweep (`modal_tbi.analysis.refine`).
+
+    Attributes
+    ----------
+    train : str
+    quantity : str
+        ``"acceleration"`` [m/s^2] or ``"displacement"`` [m].
+    point_m : float
+        Where on the deck [m]: the output point, or where the deck grid's maximum is.
+    deck : bool
+        True for the maximum over the deck grid (``deck_max``), False for one output point.
+    speed, value : float
+        The located maximum: speed [m/s] and value (a computed one, never below the grid's).
+    grid_speed, grid_value : float
+        The grid speed and value it was bracketed from.
+    converged : bool
+        False when the search stopped at its iteration limit (the value is still a computed
+        lower bound of the maximum).
+    min_contact_ratio : float or None
+        Interaction models: the minimum contact force / static axle load at that speed [-]
+        (negative: loss of contact, the value is invalid); None for moving forces.
+    """
+
+    train: str
+    quantity: str
+    point_m: float
+    deck: bool
+    speed: float
+    value: float
+    grid_speed: float
+    grid_value: float
+    converged: bool = True
+    min_contact_ratio: float | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``refined_peaks`` entry: ``train, point_m, speed_kmh, acc_ms2`` (``disp_m`` for
+        displacement), the grid values it started from, ``deck`` and ``converged``."""
+        key = "acc_ms2" if self.quantity == "acceleration" else "disp_m"
+        extra = (
+            {} if self.min_contact_ratio is None else {"min_contact_ratio": self.min_contact_ratio}
+        )
+        return {
+            "train": self.train,
+            "point_m": round(self.point_m, 9),
+            "speed_kmh": _kmh(self.speed),
+            key: self.value,
+            f"grid_{key}": self.grid_value,
+            "grid_speed_kmh": _kmh(self.grid_speed),
+            "deck": self.deck,
+            "converged": self.converged,
+            **extra,
+        }
+
+
+@dataclass(frozen=True)
 class RunInfo:
     """How a result was computed.
 
@@ -284,7 +341,11 @@ class ModelSweep:
     max_body_acc : ndarray (n_trains, n_speeds) or None
         Peak car-body acceleration [m/s^2] (QC, RB1, RB2).
     contact_loss : tuple of dict
-        Cases with a tensile contact force: train, speed_kmh, axle, x_m, min_contact_ratio.
+        Cases with a tensile contact force: train, speed_kmh, axle, x_m, min_contact_ratio
+        (at the grid speeds and, with ``refine``, at the speeds the refinement evaluated).
+    refined : tuple of RefinedPeak
+        ``sweep(..., refine=True)``: every located local maximum over speed (both quantities);
+        empty without refinement.
     """
 
     acceleration: FloatArray
@@ -294,6 +355,7 @@ class ModelSweep:
     min_contact_ratio: FloatArray | None = None
     max_body_acc: FloatArray | None = None
     contact_loss: tuple = ()
+    refined: tuple[RefinedPeak, ...] = ()
 
 
 @dataclass(frozen=True, eq=False)
@@ -371,16 +433,59 @@ class SweepResult:
         per_point = np.fmax.reduce(y, axis=0)  # (n_obs, n_speeds)
         return self.x_obs[np.argmax(np.nan_to_num(per_point, nan=-np.inf), axis=0)]
 
-    def peak(self, model: str | None = None, quantity: str = "acceleration") -> float:
-        """Largest value over speeds, trains and points [m/s^2 or m] (model as in `envelope`)."""
-        return float(self.envelope(model, quantity).max())
+    @property
+    def refined(self) -> bool:
+        """True when the sweep's local maxima were refined in speed (``refine=True``)."""
+        return "refine" in self.info.extra
+
+    def refined_peaks(
+        self, model: str | None = None, quantity: str = "acceleration", train: str | None = None
+    ) -> tuple[RefinedPeak, ...]:
+        """The located local maxima over speed of `quantity` (of one `train`), by train and
+        speed; empty for a sweep without refinement."""
+        self.envelope(model, quantity, train)  # checks the names
+        return tuple(
+            p
+            for p in self.results[self._model(model)].refined
+            if p.quantity == quantity and (train is None or p.train == train)
+        )
+
+    def best(
+        self,
+        model: str | None = None,
+        quantity: str = "acceleration",
+        train: str | None = None,
+        grid: bool = False,
+    ) -> tuple[float, float, float]:
+        """The largest value over speeds, trains (or one `train`) and points, its speed [m/s]
+        and position [m]: the refined maximum when the sweep was refined, unless `grid`."""
+        env = self.envelope(model, quantity, train)
+        i = int(np.argmax(np.nan_to_num(env, nan=-np.inf)))
+        x = self.envelope_x(model, quantity, train)[i]
+        value, speed = float(env[i]), float(self.speed[i])
+        if not grid:
+            for p in self.refined_peaks(model, quantity, train):
+                if p.value > value:
+                    value, speed, x = p.value, p.speed, p.point_m
+        return value, speed, float(x)
+
+    def peak(
+        self, model: str | None = None, quantity: str = "acceleration", grid: bool = False
+    ) -> float:
+        """Largest value over speeds, trains and points [m/s^2 or m] (model as in `envelope`):
+        the refined one when the sweep was refined, unless `grid`."""
+        return self.best(model, quantity, grid=grid)[0]
 
     def critical_speed(
-        self, model: str | None = None, quantity: str = "acceleration", train: str | None = None
+        self,
+        model: str | None = None,
+        quantity: str = "acceleration",
+        train: str | None = None,
+        grid: bool = False,
     ) -> float:
-        """Speed of the largest envelope value [m/s] (resolution: the speed step)."""
-        env = self.envelope(model, quantity, train)
-        return float(self.speed[int(np.argmax(env))])
+        """Speed of the largest value [m/s]: refined (to `analysis.refine.SPEED_TOL_KMH`) when
+        the sweep was refined, else the grid speed (resolution: the speed step)."""
+        return self.best(model, quantity, train, grid)[1]
 
     def __repr__(self) -> str:
         v = self.speed * KMH_PER_MS
@@ -397,19 +502,30 @@ class SweepResult:
         for m in self.results:
             acc = self.envelope(m, "acceleration")
             disp = self.envelope(m, "displacement")
+            pa, va, xpa = self.best(m, "acceleration")
+            pd_, _, xpd = self.best(m, "displacement")
             entry: dict[str, Any] = {
                 "max_acc_ms2": acc.tolist(),
                 "max_disp_m": disp.tolist(),
-                "peak_acc_ms2": float(acc.max()),
-                "peak_disp_m": float(disp.max()),
-                "critical_speed_kmh": _kmh(self.speed[int(np.argmax(acc))]),
+                "peak_acc_ms2": pa,
+                "peak_disp_m": pd_,
+                "critical_speed_kmh": _kmh(va),
             }
             if self.x_obs.size > 1:  # where on the deck
                 xa, xd = self.envelope_x(m, "acceleration"), self.envelope_x(m, "displacement")
                 entry["x_max_acc_m"] = np.round(xa, 9).tolist()
                 entry["x_max_disp_m"] = np.round(xd, 9).tolist()
-                entry["x_peak_acc_m"] = round(float(xa[int(np.argmax(acc))]), 9)
-                entry["x_peak_disp_m"] = round(float(xd[int(np.argmax(disp))]), 9)
+                entry["x_peak_acc_m"] = round(xpa, 9)
+                entry["x_peak_disp_m"] = round(xpd, 9)
+            if self.refined:  # the grid's values beside the refined ones
+                ga, gva, _ = self.best(m, "acceleration", grid=True)
+                entry["grid_peak_acc_ms2"] = ga
+                entry["grid_peak_disp_m"] = self.best(m, "displacement", grid=True)[0]
+                entry["grid_critical_speed_kmh"] = _kmh(gva)
+                entry["refined_peaks"] = [p.to_dict() for p in self.refined_peaks(m)]
+                entry["refined_peaks_disp"] = [
+                    p.to_dict() for p in self.refined_peaks(m, "displacement")
+                ]
             r = self.results[m]
             if r.min_contact_ratio is not None:
                 entry["min_contact_ratio"] = float(r.min_contact_ratio.min())
@@ -417,16 +533,17 @@ class SweepResult:
             if r.max_body_acc is not None:
                 entry["max_body_acc_ms2"] = float(r.max_body_acc.max())
             if _is_interaction(m) and "MF" in self.results:
-                entry["reduction_vs_mf"] = 1.0 - float(acc.max()) / self.peak("MF")
+                entry["reduction_vs_mf"] = 1.0 - pa / self.peak("MF")
             if len(self.train_names) > 1:
                 per = {}
                 for name in self.train_names:
                     a = self.envelope(m, "acceleration", name)
                     d = self.envelope(m, "displacement", name)
+                    pa_t, va_t, _ = self.best(m, "acceleration", name)
                     per[name] = {
-                        "peak_acc_ms2": float(a.max()),
-                        "critical_speed_kmh": _kmh(self.speed[int(np.argmax(a))]),
-                        "peak_disp_m": float(d.max()),
+                        "peak_acc_ms2": pa_t,
+                        "critical_speed_kmh": _kmh(va_t),
+                        "peak_disp_m": self.best(m, "displacement", name)[0],
                         "max_acc_ms2": a.tolist(),
                         "max_disp_m": d.tolist(),
                     }
@@ -592,6 +709,8 @@ def _info_doc(info: RunInfo) -> dict[str, Any]:
     }
     if "deck_max" in info.extra:  # how the output points were searched
         doc["deck_max"] = info.extra["deck_max"]
+    if "refine" in info.extra:  # the speed refinement's tolerances and cost
+        doc["refine"] = dict(info.extra["refine"])
     return doc
 
 

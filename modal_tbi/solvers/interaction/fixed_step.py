@@ -617,31 +617,36 @@ def fixed_step_sweep(
     spp: float,
     n_workers: int,
     limits: _limits.Limits | None = None,
+    v_ref: float | None = None,
 ) -> PeakResult:
     """`fixed_step` over speed chunks in worker processes (the step loop is Python bound).
 
     The speeds are interleaved so that every chunk has the same lowest speed and therefore the
     same step in train position (`v_ref`): chunked and unchunked sweeps give identical numbers.
+    A given `v_ref` (at most the lowest speed) fixes that step for other speed sets too: the
+    speed refinement evaluates with its grid's, so that its values and the grid's are those
+    of one discretisation.
     Fewer than 16 speeds, one worker or no ``fork`` start method: one process.  The resource
     limits are checked for the whole sweep (all processes) before any starts.
     """
     n = min(n_workers, v.size // 8)
     limits = _limits.resolve(limits)
     check_fixed_step(pb, v, phi_obs.shape[0], spp, n_processes=max(n, 1), limits=limits)
+    ref = float(v.min()) if v_ref is None else min(float(v_ref), float(v.min()))
     if n < 2:
-        return fixed_step(pb, v, phi_obs, steps_per_period=spp, limits=limits)
+        return fixed_step(pb, v, phi_obs, steps_per_period=spp, v_ref=ref, limits=limits)
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor
 
     try:
         ctx = mp.get_context("fork")
     except ValueError:  # pragma: no cover - platforms without fork
-        return fixed_step(pb, v, phi_obs, steps_per_period=spp, limits=limits)
+        return fixed_step(pb, v, phi_obs, steps_per_period=spp, v_ref=ref, limits=limits)
     # interleave the speeds so that every chunk has the same lowest speed (same step count)
     order = np.argsort(v)
     chunks = [np.sort(order[i::n]) for i in range(n)]
     with ProcessPoolExecutor(max_workers=n, mp_context=ctx) as ex:
-        jobs = [(pb, v[c], phi_obs, spp, float(v.min()), limits) for c in chunks]
+        jobs = [(pb, v[c], phi_obs, spp, ref, limits) for c in chunks]
         parts = list(ex.map(_run_fixed_step, jobs))
     idx = np.concatenate(chunks)
     inv = np.empty_like(idx)
