@@ -59,7 +59,7 @@ FIELDS = (
     "min_contact_ratio",
 )
 #: bumped whenever `_curve_task` changes what a row holds (part of every checkpoint key)
-ROW_SCHEMA = "damping-curve/2"
+ROW_SCHEMA = "damping-curve/3"
 
 
 #: the largest bridge family `bridge_family` builds (a study of that many bridges x trains
@@ -174,6 +174,7 @@ def _curve_task(task: dict[str, Any]) -> dict[str, Any]:
             model=task["model"],
             speeds=speeds,
             criterion=task["criterion"],
+            refine=task.get("refine", False),
             workers=1,
             n_modes=n_modes,
         )
@@ -294,6 +295,7 @@ def damping_curve(
     speeds: Sequence[float] | None = None,
     criterion: str = "highest-peak",
     n_modes: int | None = None,
+    refine: bool = True,
     **run_kwargs,
 ) -> CurveResult:
     """Calibrate dzeta for every bridge of a family and every train; fit refined definitions.
@@ -313,6 +315,8 @@ def damping_curve(
     n_modes : int, optional
         Modes per analysis; default as ERRI D214: every mode up to 30 Hz (at least one), at
         most 3.
+    refine : bool
+        Refine the peaks in speed (default; `fit_additional_damping`).
     **run_kwargs
         `run_tasks` options (executor, workers, checkpoint, progress).  The checkpoint key of
         a row is the digest of all its inputs (`runner.task_key`): a run resumed with other
@@ -350,6 +354,7 @@ def damping_curve(
                 "criterion": criterion,
                 "speeds": v.tolist(),
                 "n_modes": n_modes,
+                "refine": bool(refine),
             }
             # every input of the row, and the package version: other options, other key
             task["key"] = task_key(task)

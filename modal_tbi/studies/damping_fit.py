@@ -31,9 +31,11 @@ from scipy import optimize
 from .. import _json
 from .._version import __version__
 from ..analysis import sweep
+from ..analysis.refine import THRESHOLD
 from ..bridges import Bridge, load_bridge
 from ..codes.erri_d214 import band_speeds
 from ..errors import bad_value
+from ..results import SweepResult
 from ..solvers.load_models import TBI_MODELS, get_load_model
 from ..trains import Train, TrainSet, characteristic_length, load_train
 from ..units import KMH_PER_MS
@@ -42,6 +44,9 @@ FloatArray = NDArray[np.float64]
 CRITERIA = ("highest-peak", "per-resonance", "envelope")
 RESONANCE_TOL = 0.05  # relative distance of a peak to d f1 / k to call it a resonance
 MAX_ORDER = 10
+#: criterion "per-resonance" refines the maxima that may reach this fraction of the highest
+#: (the lower orders' windows need theirs) [-]
+PER_RESONANCE_THRESHOLD = 0.2
 
 
 @dataclass(frozen=True)
@@ -70,7 +75,8 @@ class DampingFit:
     zeta : float
         Structural damping of the bridge (first mode) [-].
     peak_mf, peak_tbi, peak_mf_fitted : float
-        Highest envelope values in the band [m/s^2]: MF at zeta, TBI, MF at zeta + dzeta.
+        Highest values in the band [m/s^2]: MF at zeta, TBI, MF at zeta + dzeta (refined
+        between the grid speeds when `refined`).
     critical_speed_mf, critical_speed_tbi, critical_speed_fitted : float
         Speeds of those peaks [m/s].
     residual : float
@@ -108,6 +114,8 @@ class DampingFit:
         Highest natural frequency included [Hz] (nan when not recorded).
     version : str
         `modal_tbi` version that computed the fit.
+    refined : bool
+        True when the peaks (and their speeds) were refined between the grid speeds.
     """
 
     delta_zeta: float
@@ -140,6 +148,7 @@ class DampingFit:
     n_modes: int | None = None
     f_max_hz: float = float("nan")
     version: str = ""
+    refined: bool = False
 
     @property
     def delta_zeta_percent(self) -> float:
@@ -209,11 +218,19 @@ class DampingFit:
             "f_max_hz": _num(round(self.f_max_hz, 6)),
             "zeta_percent": round(100.0 * self.zeta, 9),
             "delta_zeta_percent": _num(self.delta_zeta_percent),
+            "refined": self.refined,
         }
 
     def contact_loss_speeds_kmh(self) -> list[float]:
-        """The speeds of the band at which the interaction model lost contact [km/h]."""
-        return sorted({round(float(e["speed_kmh"]), 9) for e in self.contact_loss_events})
+        """The speeds of the band at which the interaction model lost contact [km/h] (the
+        grid's; refined maxima at a loss of contact are events marked ``"refined"``)."""
+        return sorted(
+            {
+                round(float(e["speed_kmh"]), 9)
+                for e in self.contact_loss_events
+                if not e.get("refined")
+            }
+        )
 
     def to_csv(self, path: str | Path) -> Path:
         """One row per speed: speed_kmh, the TBI, MF (zeta) and fitted MF (zeta + dzeta) peak
@@ -287,31 +304,54 @@ def _is_interior_peak(env: FloatArray, i: int) -> bool:
 
 
 class _MF:
-    """MF envelopes at zeta + dzeta, cached (the inner loop of every fit)."""
+    """MF sweeps at zeta + dzeta, cached (the inner loop of every fit): `__call__` gives the
+    grid envelope, `peak` the (refined) maximum in a speed window."""
 
     def __init__(self, bridge, train, speeds, kwargs):
         self.bridge, self.train, self.speeds, self.kwargs = bridge, train, speeds, kwargs
-        self.cache: dict[float, FloatArray] = {}
+        self.cache: dict[float, SweepResult] = {}
 
-    def __call__(self, dz: float) -> FloatArray:
+    def result(self, dz: float) -> SweepResult:
         key = round(float(dz), 14)
         if key not in self.cache:
             # negative dzeta lowers every modal damping ratio (kept >= 0)
-            self.cache[key] = _mf_envelope(self.bridge, self.train, self.speeds, key, self.kwargs)
+            self.cache[key] = _mf_sweep(self.bridge, self.train, self.speeds, key, self.kwargs)
         return self.cache[key]
 
+    def __call__(self, dz: float) -> FloatArray:
+        return self.result(dz).envelope("MF")
 
-def _mf_envelope(bridge, train, speeds, dz, kwargs):
+    def peak(self, dz: float, sel: slice | NDArray = slice(None)) -> tuple[float, float]:
+        """The largest MF value [m/s^2] over the grid speeds `sel` and the refined maxima
+        between them, and its speed [m/s]."""
+        return window_peak(self.result(dz), "MF", sel)
+
+
+def _mf_sweep(bridge, train, speeds, dz, kwargs) -> SweepResult:
     b = bridge if dz >= 0 else bridge.with_damping(max(bridge.damping_ratio + dz, 0.0))
     za = dz if dz >= 0 else 0.0
-    return sweep(b, train, speeds, models=("MF",), zeta_add=za, **kwargs).envelope("MF")
+    return sweep(b, train, speeds, models=("MF",), zeta_add=za, **kwargs)
+
+
+def window_peak(r: SweepResult, model: str, sel: slice | NDArray = slice(None)):
+    """The largest value of `model`'s acceleration envelope over the grid speeds `sel` and
+    the refined maxima within their range (a refined sweep), and its speed [m/s]."""
+    env = r.envelope(model)
+    idx = np.arange(env.size)[sel]
+    i = int(idx[np.argmax(env[idx])])
+    value, speed = float(env[i]), float(r.speed[i])
+    lo, hi = r.speed[idx].min(), r.speed[idx].max()
+    for p in r.refined_peaks(model):
+        if lo <= p.speed <= hi and p.value > value:
+            value, speed = p.value, p.speed
+    return value, speed
 
 
 def _solve_peak(mf: _MF, target: float, sel: slice | NDArray, lo: float, hi: float, rtol: float):
     """dzeta in [lo, hi] with max MF envelope over `sel` equal to `target`."""
 
     def g(dz):
-        return float(mf(dz)[sel].max()) - target
+        return mf.peak(dz, sel)[0] - target
 
     g_lo, g_hi = g(lo), g(hi)
     if g_lo < 0:  # even the least damping gives less than the target
@@ -349,29 +389,54 @@ def _interaction_model(model) -> str:
     return lm.name
 
 
-def _tbi_sweep(br, tr, v, model, tbi_envelope, kwargs) -> tuple[FloatArray, tuple | None, float]:
-    """The TBI envelope over the band: swept, or the given one (checked: one per speed), with
-    the contact-loss events (None when not swept) and the minimum contact ratio (nan)."""
+def _tbi_sweep(br, tr, v, model, tbi_envelope, kwargs):
+    """The TBI sweep over the band (None when `tbi_envelope` is given) and its envelope:
+    swept, or the given one (checked: one per speed), with the contact-loss events (None
+    when not swept) and the minimum contact ratio (nan)."""
     if tbi_envelope is None:
         r = sweep(br, tr, v, models=(model,), **kwargs)
         ms = r.results[model]
         cmin = float("nan") if ms.min_contact_ratio is None else float(ms.min_contact_ratio.min())
-        return r.envelope(model), tuple(ms.contact_loss), cmin
+        for e in ms.contact_loss:  # refined maxima at a loss of contact too
+            cmin = e["min_contact_ratio"] if not cmin <= e["min_contact_ratio"] else cmin
+        return r, r.envelope(model), tuple(ms.contact_loss), cmin
     env_tbi = np.asarray(tbi_envelope, dtype=float)
     if env_tbi.shape != v.shape:
         raise bad_value("tbi_envelope", env_tbi.shape, f"give one value per speed ({v.size})")
-    return env_tbi, None, float("nan")
+    return None, env_tbi, None, float("nan")
+
+
+class _TBI:
+    """The TBI side of a fit: its (refined) maximum in a speed window."""
+
+    def __init__(self, r: SweepResult | None, env: FloatArray, v: FloatArray, model: str):
+        self.r, self.env, self.v, self.model = r, env, v, model
+
+    def peak(self, sel: slice | NDArray = slice(None)) -> tuple[float, float]:
+        if self.r is None:  # a given envelope: its grid values
+            idx = np.arange(self.env.size)[sel]
+            i = int(idx[np.argmax(self.env[idx])])
+            return float(self.env[i]), float(self.v[i])
+        return window_peak(self.r, self.model, sel)
 
 
 def _contact_message(message: str, model: str, events: tuple | None) -> str:
     """The message with the loss of contact appended (the dzeta rests on invalid peaks)."""
     if not events:
         return message
-    speeds = sorted({round(e["speed_kmh"], 1) for e in events})
+    speeds = sorted({round(e["speed_kmh"], 1) for e in events if not e.get("refined")})
+    n_refined = sum(bool(e.get("refined")) for e in events)
     worst = min(e["min_contact_ratio"] for e in events)
-    where = f"{speeds[0]:g} km/h" if len(speeds) == 1 else f"{speeds[0]:g} to {speeds[-1]:g} km/h"
+    if speeds:
+        where = (
+            f"{speeds[0]:g} km/h" if len(speeds) == 1 else f"{speeds[0]:g} to {speeds[-1]:g} km/h"
+        )
+        at = f"{len(speeds)} speed(s) ({where})"
+    if n_refined:
+        refined = f"{n_refined} refined maxim{'um' if n_refined == 1 else 'a'}"
+        at = f"{at} and {refined}" if speeds else refined
     note = (
-        f"loss of wheel-rail contact in {model} at {len(speeds)} speed(s) ({where}) "
+        f"loss of wheel-rail contact in {model} at {at} "
         f"(min F/P = {worst:.3f}): the TBI peaks there and the dzeta are invalid"
     )
     return note if message == "ok" else f"{message}; {note}"
@@ -394,7 +459,7 @@ def _resonance_of_peak(
 
 
 def _fit_highest_peak(
-    mf: _MF, env_tbi: FloatArray, lo: float, hi: float, in_band: bool
+    mf: _MF, tbi: _TBI, lo: float, hi: float, in_band: bool
 ) -> tuple[float, float, str]:
     """ERRI's criterion: the highest MF peak in the band equals the highest TBI peak.
 
@@ -406,8 +471,9 @@ def _fit_highest_peak(
             "excluded, as in ERRI D214"
         )
         return float("nan"), float("nan"), message
-    dz, _ = _solve_peak(mf, float(env_tbi.max()), slice(None), lo, hi, 1e-6)
-    residual = float(mf(dz).max()) / float(env_tbi.max()) - 1.0
+    target = tbi.peak()[0]
+    dz, _ = _solve_peak(mf, target, slice(None), lo, hi, 1e-6)
+    residual = mf.peak(dz)[0] / target - 1.0
     return dz, residual, "ok"
 
 
@@ -433,7 +499,7 @@ def _fit_envelope(
 def _fit_window(
     mf: _MF,
     env_mf: FloatArray,
-    env_tbi: FloatArray,
+    tbi: _TBI,
     v: FloatArray,
     d: float,
     f1: float,
@@ -454,29 +520,19 @@ def _fit_window(
         return None
     j = int(sel[np.argmax(env_mf[sel])])
     ok = _is_interior_peak(env_mf, j) and sel[0] < j < sel[-1]
+    peak_mf, peak_tbi = mf.peak(0.0, sel)[0], tbi.peak(sel)[0]
     if not ok:
         nan = float("nan")
-        return ResonanceFit(
-            k, vk, nan, float(env_mf[sel].max()), float(env_tbi[sel].max()), nan, nan, False
-        )
-    dzk, _ = _solve_peak(mf, float(env_tbi[sel].max()), sel, lo, hi, 1e-6)
-    fitted = float(mf(dzk)[sel].max())
-    return ResonanceFit(
-        k,
-        vk,
-        dzk,
-        float(env_mf[sel].max()),
-        float(env_tbi[sel].max()),
-        fitted,
-        fitted / float(env_tbi[sel].max()) - 1.0,
-        True,
-    )
+        return ResonanceFit(k, vk, nan, peak_mf, peak_tbi, nan, nan, False)
+    dzk, _ = _solve_peak(mf, peak_tbi, sel, lo, hi, 1e-6)
+    fitted = mf.peak(dzk, sel)[0]
+    return ResonanceFit(k, vk, dzk, peak_mf, peak_tbi, fitted, fitted / peak_tbi - 1.0, True)
 
 
 def _fit_per_resonance(
     mf: _MF,
     env_mf: FloatArray,
-    env_tbi: FloatArray,
+    tbi: _TBI,
     v: FloatArray,
     d: float,
     f1: float,
@@ -486,7 +542,7 @@ def _fit_per_resonance(
     """One dzeta per order k with d f1 / k in the band; the order holding the highest MF peak
     stands for the case.  Returns (dzeta, residual, message, fits per order)."""
     ks = [k for k in range(1, MAX_ORDER + 1) if v[0] <= d * f1 / k <= v[-1]]
-    fits = [_fit_window(mf, env_mf, env_tbi, v, d, f1, k, lo, hi) for k in ks]
+    fits = [_fit_window(mf, env_mf, tbi, v, d, f1, k, lo, hi) for k in ks]
     per = [r for r in fits if r is not None]
     good = [r for r in per if r.resonance_in_band]
     if not good:
@@ -514,6 +570,7 @@ def fit_additional_damping(
     *,
     tbi_envelope: ArrayLike | None = None,
     max_delta_zeta: float = 0.2,
+    refine: bool = True,
     **kwargs,
 ) -> DampingFit:
     """The additional damping dzeta for which MF with zeta + dzeta reproduces `model`.
@@ -535,6 +592,11 @@ def fit_additional_damping(
         curve regeneration and the tests).
     max_delta_zeta : float
         Upper bound of the search [-].
+    refine : bool
+        Refine the peaks in speed (`sweep`'s ``refine``; default): the peaks matched, and
+        those reported, are located between the grid speeds, for MF at every dzeta tried and
+        for the TBI model (with a given `tbi_envelope`, both on its grid).  The envelopes (and the
+        ``"envelope"`` criterion, and the resonance classification) stay on the grid.
     **kwargs
         Passed to `sweep` (``n_modes``, ``fmax``, ``points``, ``deck_max``, ...).
 
@@ -548,31 +610,38 @@ def fit_additional_damping(
     f1 = float(ms.f[0])
     zeta = float(br.damping_ratio)
     d = characteristic_length(tr)
-    env_tbi, events, cmin = _tbi_sweep(br, tr, v, model, tbi_envelope, kwargs)
+    if refine and tbi_envelope is None:  # a given envelope: both sides on its grid
+        # per resonance: the lower orders' maxima too
+        threshold = PER_RESONANCE_THRESHOLD if criterion == "per-resonance" else THRESHOLD
+        kwargs = {"refine": True, "refine_threshold": threshold, **kwargs}
+    r_tbi, env_tbi, events, cmin = _tbi_sweep(br, tr, v, model, tbi_envelope, kwargs)
+    tbi = _TBI(r_tbi, env_tbi, v, model)
     mf = _MF(br, tr, v, kwargs)
     env_mf = mf(0.0)
     lo, hi = -zeta, float(max_delta_zeta)
     i_mf, k_mf, mode_mf, in_band = _resonance_of_peak(env_mf, v, d, ms.f)
     per: list[ResonanceFit] = []
     if criterion == "highest-peak":
-        dz, residual, message = _fit_highest_peak(mf, env_tbi, lo, hi, in_band)
+        dz, residual, message = _fit_highest_peak(mf, tbi, lo, hi, in_band)
     elif criterion == "envelope":
         dz, residual, message = _fit_envelope(mf, env_tbi, lo, hi, in_band)
     else:  # per-resonance
-        dz, residual, message, per = _fit_per_resonance(mf, env_mf, env_tbi, v, d, f1, lo, hi)
+        dz, residual, message, per = _fit_per_resonance(mf, env_mf, tbi, v, d, f1, lo, hi)
     has_fit = math.isfinite(dz)
     env_fit = mf(dz) if has_fit else np.full_like(v, np.nan)
+    (p_mf, v_mf), (p_tbi, v_tbi) = mf.peak(0.0), tbi.peak()
+    p_fit, v_fit = mf.peak(dz) if has_fit else (float("nan"), float("nan"))
     return DampingFit(
         delta_zeta=dz,
         model=model.upper(),
         criterion=criterion,
         zeta=zeta,
-        peak_mf=float(env_mf.max()),
-        peak_tbi=float(env_tbi.max()),
-        peak_mf_fitted=float(np.nanmax(env_fit)) if has_fit else float("nan"),
-        critical_speed_mf=float(v[i_mf]),
-        critical_speed_tbi=float(v[int(np.argmax(env_tbi))]),
-        critical_speed_fitted=float(v[int(np.nanargmax(env_fit))]) if has_fit else float("nan"),
+        peak_mf=p_mf,
+        peak_tbi=p_tbi,
+        peak_mf_fitted=p_fit,
+        critical_speed_mf=v_mf,
+        critical_speed_tbi=v_tbi,
+        critical_speed_fitted=v_fit,
         residual=residual,
         resonance_in_band=bool(in_band),
         resonance_order=int(k_mf),
@@ -593,4 +662,5 @@ def fit_additional_damping(
         n_modes=int(ms.n_modes),
         f_max_hz=float(ms.f.max()),
         version=__version__,
+        refined=bool(kwargs.get("refine", False)),
     )

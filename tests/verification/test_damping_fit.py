@@ -123,8 +123,13 @@ def test_contact_loss_is_recorded_in_the_fit():
     assert f.contact_loss is True and doc["contact_loss"] is True
     assert "loss of wheel-rail contact" in doc["message"] and doc["message"] != "ok"
     assert "5 speed(s) (225 to 350 km/h" in doc["message"]
-    speeds = [e["speed_kmh"] for e in doc["contact_loss_events"]]
-    assert speeds == pytest.approx([225.0, 250.0, 300.0, 325.0, 350.0])
+    grid = [e["speed_kmh"] for e in doc["contact_loss_events"] if not e.get("refined")]
+    assert grid == pytest.approx([225.0, 250.0, 300.0, 325.0, 350.0])
+    # refined maxima (default refine=True) at a tensile contact force are events too, marked
+    refined = [e for e in doc["contact_loss_events"] if e.get("refined")]
+    assert all(e["min_contact_ratio"] < 0 for e in refined)
+    if refined:
+        assert "refined maxim" in doc["message"]
     assert doc["min_contact_ratio"] == pytest.approx(-0.169, abs=2e-3)
     assert doc["min_contact_ratio"] == min(
         e["min_contact_ratio"] for e in doc["contact_loss_events"]
