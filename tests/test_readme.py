@@ -81,6 +81,9 @@ def test_cli_examples_run(tmp_path, monkeypatch, capsys, mplcleanup):
     fit = [out for line, out in outputs.items() if line.startswith("modal-tbi fit-damping")]
     dz = float(re.search(r"dzeta = ([0-9.]+) %", fit[0]).group(1))
     assert round(dz, 2) == 0.60
+    refined = [out for line, out in outputs.items() if "--refine" in line]
+    assert refined and "peak |a| = 27.67 m/s^2 at 307.2 km/h" in refined[0]
+    assert "the grid's peak: 24.71 m/s^2" in refined[0]
 
 
 def test_cli_deck_max_example_runs(tmp_path, monkeypatch, capsys):
