@@ -38,12 +38,9 @@ def build_events(axle_positions: FloatArray, nodes: FloatArray) -> Events:
     pos, axle, b = pos[order], axle[order], b[order]
     seg_in = np.where(b < n_seg, b, -1)
     seg_out = np.where(b >= 1, b - 1, -1)
-    counts = np.zeros(n_seg, dtype=int)
-    occupied = np.zeros((pos.size, n_seg), dtype=bool)
-    for e in range(pos.size):
-        if seg_out[e] >= 0:
-            counts[seg_out[e]] -= 1
-        if seg_in[e] >= 0:
-            counts[seg_in[e]] += 1
-        occupied[e] = counts > 0
+    change = np.zeros((pos.size, n_seg), dtype=int)  # axles entering minus leaving
+    e = np.arange(pos.size)
+    change[e[seg_in >= 0], seg_in[seg_in >= 0]] += 1
+    change[e[seg_out >= 0], seg_out[seg_out >= 0]] -= 1
+    occupied = np.cumsum(change, axis=0) > 0
     return Events(pos=pos, axle=axle, seg_in=seg_in, seg_out=seg_out, occupied=occupied)

@@ -186,37 +186,83 @@ def _active_terms(modes: ModeShapes) -> _Terms:
     )
 
 
-def _state_jump(
-    s: ComplexArray, CH: ComplexArray, mu: ComplexArray, z: ComplexArray, idx: NDArray[np.int_]
+#: the amplitudes are accumulated in blocks of events over which the homogeneous decay
+#: exp(zeta omega t) stays below exp(_BLOCK_DECAY) (no overflow for long trains)
+_BLOCK_DECAY = 50.0
+
+
+def _jumps(
+    ev: Events, terms: _Terms, P: FloatArray, s: ComplexArray, mu: ComplexArray, CH: ComplexArray
 ) -> ComplexArray:
-    """Homogeneous amplitude matching the particular state of terms `idx` with values z."""
-    chz = CH[:, :, idx] * z[None]
-    d0 = chz.real.sum(-1)
-    v0 = (chz * mu[:, :, idx]).real.sum(-1)
-    return _homogeneous(s, d0, v0)
+    """(n_ev, n_v, n_m) change of the homogeneous amplitude at each event: axle j leaving
+    (entering) a segment adds (subtracts) the particular state of its terms there, matched by
+    ``K`` with ``Re K = d0`` and ``Re(s K) = v0`` (`_homogeneous`)."""
+    n_v, n_m = s.shape
+    J = np.zeros((ev.pos.size, n_v, n_m), dtype=complex)
+    for sg, idx in enumerate(terms.of_seg):
+        if idx.size == 0:
+            continue
+        for seg, z, sign in ((ev.seg_out, terms.z_out, 1.0), (ev.seg_in, terms.z_in, -1.0)):
+            es = np.nonzero(seg == sg)[0]
+            if es.size == 0:
+                continue
+            chz = CH[None][..., idx] * (P[ev.axle[es]][:, None, None] * z[None][..., idx])[:, None]
+            d0 = chz.real.sum(-1)  # (n_e, n_v, n_m)
+            v0 = (chz * mu[None][..., idx]).real.sum(-1)
+            J[es] += sign * _homogeneous(s[None], d0, v0)
+    return J
 
 
-def _particular_amplitudes(
-    terms: _Terms, on_seg: list[set[int]], x_front: float, a: FloatArray, P: FloatArray
-) -> ComplexArray:
-    """Y_k = sum_{j on segment} P_j exp(lam_k (x_j - r_k)), x_j = x_front - a_j: (n_m, n_k).
+def _accumulate(J: ComplexArray, pos: FloatArray, v: FloatArray, s: ComplexArray) -> ComplexArray:
+    """A[e] = sum over e' <= e of J[e'] exp(s (t_e - t_e')), t = pos / v: the homogeneous
+    amplitude carried from event to event, as a cumulative sum in blocks (`_BLOCK_DECAY`)."""
+    t = (pos - pos[0])[:, None] / v[None, :]  # (n_ev, n_v)
+    rate = float(np.max(-s.real)) if s.size else 0.0
+    block = np.floor(t[:, 0 if v.size == 0 else int(np.argmin(v))] * rate / _BLOCK_DECAY)
+    starts = np.flatnonzero(np.r_[True, np.diff(block) > 0])
+    A = np.empty_like(J)
+    carry = np.zeros(J.shape[1:], dtype=complex)
+    t_prev = t[0]
+    for b0, b1 in zip(starts, [*starts[1:], pos.size], strict=True):
+        tb = t[b0]
+        dt = (t[b0:b1] - tb)[:, :, None]  # (n_e, n_v, 1)
+        carry = carry * np.exp(s * (tb - t_prev)[:, None])
+        C = np.cumsum(J[b0:b1] * np.exp(-s[None] * dt), axis=0) + carry[None]
+        A[b0:b1] = C * np.exp(s[None] * dt)
+        carry, t_prev = A[b1 - 1], t[b1 - 1]
+    return A
 
-    Straight from the axle positions (speed-independent) and afresh at every event (no
-    recursion), so no rounding residue can grow with the exp(+beta x) terms while a long span
-    is never empty.
-    """
-    lam = terms.lam
-    Y = np.zeros(lam.shape, dtype=complex)
-    for sg, on in enumerate(on_seg):
-        if on:
-            idx = terms.of_seg[sg]
-            js = np.fromiter(on, dtype=int)
-            xj = x_front - a[js]  # (n_on,)
-            Y[:, idx] = np.einsum(
-                "j,mkj->mk",
-                P[js],
-                np.exp(lam[:, idx, None] * (xj[None, None, :] - terms.ref[idx][None, :, None])),
-            )
+
+def _particular(ev: Events, terms: _Terms, a: FloatArray, P: FloatArray) -> ComplexArray:
+    """Y[e] (n_ev, n_m, n_k) = sum over the axles j on term k's segment after event e of
+    P_j exp(lam_k (x_j - r_k)), x_j = pos_e - a_j: straight from the axle positions at every
+    event (no recursion, so no rounding residue grows with the exp(+beta x) terms while a long
+    span is never empty)."""
+    n_ev = ev.pos.size
+    n_m, n_k = terms.lam.shape
+    Y = np.zeros((n_ev, n_m, n_k), dtype=complex)
+    e_all = np.arange(n_ev)
+    for sg, idx in enumerate(terms.of_seg):
+        if idx.size == 0:
+            continue
+        e_in = np.full(a.size, -1)
+        e_out = np.full(a.size, n_ev)
+        m_in, m_out = ev.seg_in == sg, ev.seg_out == sg
+        e_in[ev.axle[m_in]] = e_all[m_in]
+        e_out[ev.axle[m_out]] = e_all[m_out]
+        length = np.where(e_in >= 0, e_out - e_in, 0)  # events after which axle j is on sg
+        total = int(length.sum())
+        if total == 0:
+            continue
+        j = np.repeat(np.arange(a.size), length)
+        first = np.cumsum(length) - length
+        e = np.repeat(e_in, length) + np.arange(total) - np.repeat(first, length)
+        order = np.argsort(e, kind="stable")
+        e, j = e[order], j[order]
+        x = (ev.pos[e] - a[j])[:, None, None] - terms.ref[idx][None, None, :]
+        vals = P[j][:, None, None] * np.exp(terms.lam[None][:, :, idx] * x)  # (n_p, n_m, n_idx)
+        heads = np.flatnonzero(np.r_[True, np.diff(e) > 0])
+        Y[np.ix_(e[heads], np.arange(n_m), idx)] = np.add.reduceat(vals, heads, axis=0)
     return Y
 
 
@@ -230,37 +276,15 @@ def _event_amplitudes(
     mu: ComplexArray,
     CH: ComplexArray,
 ) -> tuple[ComplexArray, ComplexArray]:
-    """One pass over the events: amplitudes A (n_ev, n_v, n_m) and B (n_ev, n_v, n_m, n_k).
+    """Amplitudes A (n_ev, n_v, n_m) and B (n_ev, n_v, n_m, n_k) over all events at once.
 
-    The homogeneous amplitude X is carried from event to event (phase and decay); when axle j
-    enters (leaves) a segment it absorbs minus (plus) the particular state of its terms there.
+    The homogeneous amplitude is carried from event to event (phase and decay) and, when
+    axle j enters (leaves) a segment, absorbs minus (plus) the particular state of its terms
+    there (`_jumps`, `_accumulate`); B is the particular amplitude of the axles on the span
+    (`_particular`) times CH.
     """
-    n_ev = ev.pos.size
-    n_m, n_k = terms.lam.shape
-    A = np.empty((n_ev, v.size, n_m), dtype=complex)
-    X = np.zeros((v.size, n_m), dtype=complex)
-    Bs = np.empty((n_ev, v.size, n_m, n_k), dtype=complex)
-    on_seg: list[set[int]] = [set() for _ in terms.of_seg]
-    prev = ev.pos[0]
-    for e in range(n_ev):
-        dpos = ev.pos[e] - prev
-        if dpos > 0:
-            X *= np.exp(s * (dpos / v)[:, None])
-        prev = ev.pos[e]
-        j = ev.axle[e]
-        Pj = P[j]
-        so, si = ev.seg_out[e], ev.seg_in[e]
-        if so >= 0:
-            idx = terms.of_seg[so]
-            X += _state_jump(s, CH, mu, Pj * terms.z_out[:, idx], idx)
-            on_seg[so].discard(int(j))
-        if si >= 0:
-            idx = terms.of_seg[si]
-            X -= _state_jump(s, CH, mu, Pj * terms.z_in[:, idx], idx)
-            on_seg[si].add(int(j))
-        A[e] = X
-        Bs[e] = CH * _particular_amplitudes(terms, on_seg, ev.pos[e], a, P)[None]
-    return A, Bs
+    A = _accumulate(_jumps(ev, terms, P, s, mu, CH), ev.pos, v, s)
+    return A, CH[None] * _particular(ev, terms, a, P)[:, None]
 
 
 def solve_modal(
