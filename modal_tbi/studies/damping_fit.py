@@ -614,12 +614,14 @@ def fit_additional_damping(
         # per resonance: the lower orders' maxima too
         threshold = PER_RESONANCE_THRESHOLD if criterion == "per-resonance" else THRESHOLD
         kwargs = {"refine": True, "refine_threshold": threshold, **kwargs}
-    r_tbi, env_tbi, events, cmin = _tbi_sweep(br, tr, v, model, tbi_envelope, kwargs)
-    tbi = _TBI(r_tbi, env_tbi, v, model)
     mf = _MF(br, tr, v, kwargs)
     env_mf = mf(0.0)
-    lo, hi = -zeta, float(max_delta_zeta)
     i_mf, k_mf, mode_mf, in_band = _resonance_of_peak(env_mf, v, d, ms.f)
+    # an excluded case gets no dzeta: its TBI peaks need no refinement
+    tbi_kwargs = kwargs if in_band or criterion != "highest-peak" else {**kwargs, "refine": False}
+    r_tbi, env_tbi, events, cmin = _tbi_sweep(br, tr, v, model, tbi_envelope, tbi_kwargs)
+    tbi = _TBI(r_tbi, env_tbi, v, model)
+    lo, hi = -zeta, float(max_delta_zeta)
     per: list[ResonanceFit] = []
     if criterion == "highest-peak":
         dz, residual, message = _fit_highest_peak(mf, tbi, lo, hi, in_band)
