@@ -48,11 +48,23 @@ def plot_sweep(
             _per_train_lines(ax, result, m, quantity, speed, yf)
         env = result.envelope(m, quantity) * yf
         (line,) = ax.plot(speed, env, lw=1.8, label=f"{m} {result.train}", **line_kwargs)
-        i = int(np.argmax(env))
-        ax.plot(speed[i], env[i], "o", color=line.get_color(), ms=5)
+        refined = result.refined_peaks(m, quantity)
+        if refined:  # the maxima located between the grid speeds
+            ax.plot(
+                [p.speed * vf for p in refined],
+                [p.value * yf for p in refined],
+                "x",
+                color=line.get_color(),
+                ms=6,
+                gid="refined_peaks",
+                label=f"{m} refined maxima",
+            )
+        peak, at, _ = result.best(m, quantity)
+        xp, yp = at * vf, peak * yf
+        ax.plot(xp, yp, "o", color=line.get_color(), ms=5)
         ax.annotate(
-            f"{env[i]:.3g} at {speed[i]:.0f} km/h",
-            (speed[i], env[i]),
+            f"{yp:.3g} at {xp:.0f} km/h",
+            (xp, yp),
             textcoords="offset points",
             xytext=(4, 4),
             fontsize=8,

@@ -636,6 +636,7 @@ class SweepResult:
                 "trains": ",".join(self.train_names),
                 **_flat(self.info),
                 "info_json": _json.dumps(_info_doc(self.info)),
+                **({"refined_peaks_json": self._refined_json()} if self.refined else {}),
             },
         )
         for q in ("acceleration", "displacement"):
@@ -643,8 +644,23 @@ class SweepResult:
             ds[f"max_{q}"] = (("model", "train", "x", "speed"), arr, _attrs(q))
         return ds
 
+    def _refined_doc(self) -> dict[str, dict[str, list]]:
+        """Per model, the refined maxima of both quantities (the JSON ``refined_peaks`` and
+        ``refined_peaks_disp``)."""
+        return {
+            m: {
+                "refined_peaks": [p.to_dict() for p in self.refined_peaks(m)],
+                "refined_peaks_disp": [p.to_dict() for p in self.refined_peaks(m, "displacement")],
+            }
+            for m in self.results
+        }
+
+    def _refined_json(self) -> str:
+        return _json.dumps(self._refined_doc())
+
     def write(self, path: str | Path) -> Path:
-        """Write by extension: .json, .csv, .nc (needs xarray), .npz."""
+        """Write by extension: .json, .csv, .nc (needs xarray), .npz (a refined sweep's
+        maxima go into the NetCDF attribute ``refined_peaks_json`` and the NPZ metadata)."""
         p = Path(path)
         suf = _check_suffix(p, (".json", ".csv", ".nc", ".npz"), "a sweep")
         if suf == ".json":
@@ -669,6 +685,7 @@ class SweepResult:
                             "train": self.train,
                             "train_names": list(self.train_names),
                             "info": self.info.to_dict(),
+                            **({"refined_peaks": self._refined_doc()} if self.refined else {}),
                         }
                     )
                 ),

@@ -208,3 +208,22 @@ def test_cli_refine_flags(capsys):
     assert ref["info"]["refined"] is True and grid["info"]["refined"] is False
     assert ref["peak_mf_ms2"] > grid["peak_mf_ms2"]
     assert grid["critical_speed_kmh"] in (300.0, 305.0, 310.0, 315.0)
+
+
+def test_refined_maxima_in_files_and_plot(tmp_path, mplcleanup):
+    """NetCDF (``refined_peaks_json``) and NPZ metadata carry the refined maxima; the plot
+    marks them and annotates the refined peak."""
+    pytest.importorskip("xarray")
+    r = mt.sweep("erri-d214-10m", "ICE2", V5, refine=True)
+    ds = r.to_xarray()
+    doc = json.loads(ds.attrs["refined_peaks_json"])
+    assert doc["MF"]["refined_peaks"] == r.to_dict()["results"]["MF"]["refined_peaks"]
+    r.write(tmp_path / "s.npz")
+    with np.load(tmp_path / "s.npz") as z:
+        meta = json.loads(str(z["meta"]))
+    assert meta["refined_peaks"]["MF"]["refined_peaks_disp"]
+    ax = r.plot()
+    marks = [ln for ln in ax.lines if ln.get_gid() == "refined_peaks"]
+    assert len(marks) == 1
+    assert max(marks[0].get_ydata()) == pytest.approx(r.peak())
+    assert any("27.7 at 307 km/h" in t.get_text() for t in ax.texts)
