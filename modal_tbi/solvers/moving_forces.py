@@ -100,15 +100,9 @@ class ModalSolution:
         """
         tau = np.asarray(tau, dtype=float)
         s0 = self.s[0]  # (n_m,) the homogeneous exponents do not depend on speed
-        t1 = tau[:, None]
-        decay = np.exp(s0.real * t1)
-        ph = s0.imag * t1
-        hc, hs = decay * np.cos(ph), decay * np.sin(ph)  # (N, n_m)
-        A = self.A[ie, iv]
-        out = []
-        for p in orders:
-            Ap = A if p == 0 else A * s0**p
-            out.append(Ap.real * hc - Ap.imag * hs)
+        # Re(A s^p e^{s tau}): one complex exponential per sample and mode
+        Ah = self.A[ie, iv] * np.exp(tau[:, None] * s0[None, :])
+        out = [(Ah if p == 0 else Ah * s0**p).real.copy() for p in orders]
         # particular terms: only those of occupied segments (the others are exactly zero)
         pat = self._pattern_of[ie]  # type: ignore[attr-defined]
         patterns = self._patterns  # type: ignore[attr-defined]
@@ -119,24 +113,19 @@ class ModalSolution:
             else [(k, np.nonzero(pat == k)[0]) for k in range(patterns.shape[0])]
         )
         for k, rows in groups:
-            terms = np.arange(self.term_seg.size) if k is None else np.nonzero(patterns[k])[0]
-            if terms.size == 0:
+            terms = slice(None) if k is None else np.nonzero(patterns[k])[0]
+            if k is not None and (terms.size == 0 or rows.size == 0):
                 continue
             ivr, ier = iv[rows], ie[rows]
-            if k is not None and ivr.size == 0:
-                continue
-            mu = self.mu[ivr][:, :, terms]  # (n, n_m, n_t)
-            t2 = tau[rows][:, None, None]
-            pc = np.cos(mu.imag * t2)
-            ps = np.sin(mu.imag * t2)
+            mu = self.mu[ivr] if k is None else self.mu[ivr][:, :, terms]  # (n, n_m, n_t)
+            B = self.B[ier, ivr] if k is None else self.B[ier, ivr][:, :, terms]
+            z = mu * tau[rows][:, None, None]
             if self._has_growth:  # type: ignore[attr-defined]
-                g = np.exp(np.minimum(mu.real * t2, _EXP_CLIP))
-                pc *= g
-                ps *= g
-            B = self.B[ier, ivr][:, :, terms]
+                np.minimum(z.real, _EXP_CLIP, out=z.real)
+            BE = B * np.exp(z)
             for j, p in enumerate(orders):
-                Bp = B if p == 0 else B * mu**p
-                out[j][rows] += (Bp.real * pc - Bp.imag * ps).sum(axis=-1)
+                Bp = BE if p == 0 else BE * mu**p
+                out[j][rows] += Bp.real.sum(axis=-1)
         return out
 
 
