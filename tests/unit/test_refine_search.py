@@ -227,3 +227,48 @@ def test_refined_maxima_in_files_and_plot(tmp_path, mplcleanup):
     assert len(marks) == 1
     assert max(marks[0].get_ydata()) == pytest.approx(r.peak())
     assert any("27.7 at 307 km/h" in t.get_text() for t in ax.texts)
+
+
+def test_undersampled_sharp_peak_is_refined_through_its_rise():
+    """A sharp peak (half-width 0.2 km/h, 1.2) between grid speeds whose grid value is only
+    ~0.6 next to a broad one of 1.0: its grid value is below the threshold, its grid value plus
+    its rise over the lower neighbour is not, so it is refined and is the curve's maximum."""
+    sharp, broad = lorentz(300.2 / KMH, 0.2 / KMH, 1.2), lorentz(250 / KMH, 20 / KMH, 1.0)
+
+    def f(v):
+        return np.maximum(sharp(v), broad(v))
+
+    v = np.arange(150, 351, 1.0) / KMH
+    assert f(v).max() < 1.01 and 0.5 < f(np.array([300 / KMH]))[0] < 0.9 * f(v).max()
+    found, _ = _run(f, v)
+    top = max(found, key=lambda p: p.value)
+    assert abs(top.speed - 300.2 / KMH) <= TOL and top.value == pytest.approx(1.2, rel=1e-4)
+
+
+def test_maximum_just_beyond_a_bracket_end_is_found():
+    """A secondary hump (0.92 at 230.8 km/h) just below the low end of the bracket of the grid
+    maximum (232 km/h, 1 km/h grid) and no grid maximum of its own: the fill shows the end
+    above its inner neighbour, and the search looks beyond it (as HSLM-A10 on yang-wu-2001)."""
+    main, side = lorentz(232.1 / KMH, 0.5 / KMH, 1.0), lorentz(230.8 / KMH, 0.3 / KMH, 0.92)
+
+    def f(v):
+        return np.maximum(main(v), side(v))
+
+    v = np.arange(220, 245, 1.0) / KMH
+    y = f(v)
+    assert not (y[11] > y[10] and y[11] >= y[12])  # 231 km/h is no grid maximum
+    found, _ = _run(f, v)
+    near = [p for p in found if abs(p.speed - 230.8 / KMH) <= TOL]
+    assert near and near[0].value == pytest.approx(0.92, rel=1e-4)
+
+
+def test_every_reported_maximum_is_a_local_maximum():
+    """A resonance candidate on the flank of a peak (nothing hidden there): its bracket ends
+    at its end and is dropped, not reported; every reported maximum is a local one."""
+    f = lorentz(300 / KMH, 5 / KMH, 1.0)
+    v = np.arange(150, 351, 2.5) / KMH
+    found, _ = _run(f, v, candidates=[296.2 / KMH])
+    d = 0.05 / KMH
+    for p in found:
+        assert f(np.array([p.speed - d, p.speed + d])).max() <= p.value, p
+    assert len(found) == 1
