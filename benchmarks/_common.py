@@ -17,3 +17,14 @@ def loadavg() -> list[float] | None:
         return [round(x, 2) for x in os.getloadavg()]
     except OSError:  # pragma: no cover - not on every platform
         return None
+
+
+def emit(doc: dict, out: str | None, **dumps) -> None:
+    """Print the benchmark's ONE JSON document on stdout, and write it to `out` if given."""
+    import json
+
+    text = json.dumps(doc, indent=2, **dumps)
+    if out:
+        with open(out, "w") as fh:
+            fh.write(text)
+    print(text)

@@ -25,7 +25,6 @@ Prints ONE JSON document on stdout (progress on stderr):
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import subprocess
 import sys
@@ -33,7 +32,7 @@ import time
 import warnings
 
 import numpy as np
-from _common import loadavg, log  # noqa: E402  (benchmarks/ is on sys.path)
+from _common import emit, loadavg, log  # noqa: E402  (benchmarks/ is on sys.path)
 
 from modal_tbi.studies.damping_curve import bridge_family, damping_curve
 from modal_tbi.studies.runner import run_tasks
@@ -139,11 +138,7 @@ def main() -> None:
             "import_rss_mib": _rss_of("import modal_tbi"),
         }
     doc["machine"]["loadavg_1_5_15_at_end"] = loadavg()
-    text = json.dumps(doc, indent=2)
-    if a.out:
-        with open(a.out, "w") as fh:
-            fh.write(text)
-    print(text)
+    emit(doc, a.out)
 
 
 if __name__ == "__main__":

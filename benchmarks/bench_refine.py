@@ -22,14 +22,13 @@ the ERRI 10 m beam, 1 km/h against 0.1 km/h; SIM, ICE 2 on the ERRI 10 m beam, 5
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import time
 import warnings
 
 import numpy as np
-from _common import loadavg, log  # noqa: E402  (benchmarks/ is on sys.path)
+from _common import emit, loadavg, log  # noqa: E402  (benchmarks/ is on sys.path)
 
 import modal_tbi
 
@@ -117,11 +116,7 @@ def main() -> None:
             log(f"refine: {c}")
             doc["cases"].append(run_case(*c, repeat=1 if a.tiny else a.repeat))
     doc["machine"]["loadavg_1_5_15_at_end"] = loadavg()
-    text = json.dumps(doc, indent=2)
-    if a.out:
-        with open(a.out, "w") as fh:
-            fh.write(text)
-    print(text)
+    emit(doc, a.out)
 
 
 if __name__ == "__main__":

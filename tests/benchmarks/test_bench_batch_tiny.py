@@ -3,24 +3,11 @@ rot): 2 damping-curve analyses serial and on 1 and 2 local processes, trivial-ta
 
 from __future__ import annotations
 
-import json
-import subprocess
-import sys
-from pathlib import Path
-
-REPO = Path(__file__).resolve().parents[2]
+from tests.benchmarks._bench import run_tiny
 
 
 def test_bench_batch_tiny():
-    r = subprocess.run(
-        [sys.executable, str(REPO / "benchmarks" / "bench_batch.py"), "--tiny"],
-        capture_output=True,
-        text=True,
-        cwd=REPO,
-        timeout=300,
-    )
-    assert r.returncode == 0, r.stderr[-2000:]
-    doc = json.loads(r.stdout)
+    doc = run_tiny("bench_batch.py")
     assert doc["tiny"] is True and doc["n_analyses"] == 2
     assert set(doc["curve"]) == {"serial", "processes-1", "processes-2"}
     for name, c in doc["curve"].items():

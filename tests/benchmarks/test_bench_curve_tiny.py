@@ -6,24 +6,11 @@ and checks the JSON shape, that the times are positive and that all 3 analyses c
 
 from __future__ import annotations
 
-import json
-import subprocess
-import sys
-from pathlib import Path
-
-REPO = Path(__file__).resolve().parents[2]
+from tests.benchmarks._bench import run_tiny
 
 
 def test_bench_curve_tiny():
-    r = subprocess.run(
-        [sys.executable, str(REPO / "benchmarks" / "bench_curve.py"), "--tiny"],
-        capture_output=True,
-        text=True,
-        cwd=REPO,
-        timeout=300,
-    )
-    assert r.returncode == 0, r.stderr[-2000:]
-    doc = json.loads(r.stdout)
+    doc = run_tiny("bench_curve.py")
     for key in ("machine", "tiny", "curve", "serial", "t_total_s", "speeds_kmh"):
         assert key in doc, key
     assert doc["tiny"] is True

@@ -3,24 +3,11 @@ rot): ICE 2 on the ERRI 10 m beam (MF), 5 km/h grid refined against a 0.5 km/h g
 
 from __future__ import annotations
 
-import json
-import subprocess
-import sys
-from pathlib import Path
-
-REPO = Path(__file__).resolve().parents[2]
+from tests.benchmarks._bench import run_tiny
 
 
 def test_bench_refine_tiny():
-    r = subprocess.run(
-        [sys.executable, str(REPO / "benchmarks" / "bench_refine.py"), "--tiny"],
-        capture_output=True,
-        text=True,
-        cwd=REPO,
-        timeout=300,
-    )
-    assert r.returncode == 0, r.stderr[-2000:]
-    doc = json.loads(r.stdout)
+    doc = run_tiny("bench_refine.py")
     assert doc["tiny"] is True and len(doc["cases"]) == 1
     c = doc["cases"][0]
     assert c["t_grid_s"] > 0 and c["t_dense_s"] > 0 and c["n_refine_evaluations"] > 0

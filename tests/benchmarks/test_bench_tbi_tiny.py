@@ -9,24 +9,11 @@ is faster than the reference per speed (a ratio, not an absolute time).
 
 from __future__ import annotations
 
-import json
-import subprocess
-import sys
-from pathlib import Path
-
-REPO = Path(__file__).resolve().parents[2]
+from tests.benchmarks._bench import run_tiny
 
 
 def test_bench_tbi_tiny():
-    r = subprocess.run(
-        [sys.executable, str(REPO / "benchmarks" / "bench_tbi.py"), "--tiny", "--repeat", "1"],
-        capture_output=True,
-        text=True,
-        cwd=REPO,
-        timeout=600,
-    )
-    assert r.returncode == 0, r.stderr[-2000:]
-    doc = json.loads(r.stdout)
+    doc = run_tiny("bench_tbi.py", "--repeat", "1", timeout=600)
     models = {s["model"] for s in doc["sweeps"]}
     assert {"MF", "SIM", "RB2"} <= models
     for s in doc["sweeps"]:
