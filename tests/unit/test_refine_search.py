@@ -272,3 +272,36 @@ def test_every_reported_maximum_is_a_local_maximum():
     for p in found:
         assert f(np.array([p.speed - d, p.speed + d])).max() <= p.value, p
     assert len(found) == 1
+
+
+def test_refine_with_unsorted_repeated_and_few_speeds():
+    """Descending speeds with a repeat refine as the sorted set; one or two speeds are
+    accepted (nothing to bracket between: the grid's values)."""
+    v = V5[::-1]
+    r = mt.sweep("erri-d214-10m", "ICE2", np.r_[v, v[3]], refine=True)
+    s = mt.sweep("erri-d214-10m", "ICE2", V5, refine=True)
+    assert r.peak() == pytest.approx(s.peak(), rel=1e-12)
+    assert r.critical_speed() == pytest.approx(s.critical_speed(), rel=1e-12)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        one = mt.sweep("erri-d214-10m", "ICE2", V5[:1], refine=True)
+        two = mt.sweep("erri-d214-10m", "ICE2", V5[:2], refine=True)
+    assert one.peak() == one.peak(grid=True)
+    assert two.peak() >= two.peak(grid=True)
+
+
+def test_refine_every_deck_point_and_two_models():
+    """deck_max=True (every grid point searched) refines the deck's maximum like the envelope
+    search; with MF and SIM in one sweep each model is refined and reduction_vs_mf compares
+    the refined peaks."""
+    v = np.arange(290.0, 321.0, 5.0) / KMH
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        a = mt.sweep("erri-d214-10m", "ICE2", v, deck_max=True, refine=True)
+        e = mt.sweep("erri-d214-10m", "ICE2", v, deck_max="envelope", refine=True)
+        m = mt.sweep("erri-d214-10m", "ICE2", v, ["MF", "SIM"], refine=True)
+    assert a.peak() == pytest.approx(e.peak(), rel=1e-9)
+    assert a.best()[2] == pytest.approx(e.best()[2])
+    doc = m.to_dict()["results"]
+    assert doc["SIM"]["reduction_vs_mf"] == pytest.approx(1 - m.peak("SIM") / m.peak("MF"))
+    assert m.peak("SIM") > m.peak("SIM", grid=True) and m.peak("MF") > m.peak("MF", grid=True)
