@@ -55,6 +55,9 @@ def test_python_blocks_run_and_quoted_numbers_hold(tmp_path, monkeypatch, mplcle
     hslm = ns["mt"].sweep("erri-d214-10m", "HSLM-A", np.arange(140, 421, 1.0) / 3.6)
     assert round(hslm.peak(), 2) == 70.29 and round(hslm.critical_speed() * 3.6) == 419
     assert (tmp_path / "sweep.csv").exists()
+    r5 = ns["r5"]  # the refinement example's quoted numbers
+    assert round(r5.peak(), 2) == 27.67 and round(r5.critical_speed() * 3.6, 2) == 307.17
+    assert round(r5.peak(grid=True), 2) == 24.71
 
 
 def _run_line(line: str, capsys) -> tuple[int, str]:
