@@ -415,74 +415,96 @@ class _Units:
 
 
 def _wheel_motion(plan: _StepPlan, pred, mfk, ph: FloatArray, dph: FloatArray, d2ph: FloatArray):
-    """Wheel displacement, velocity and acceleration at k+1, affine in g_{k+1}.
+    """Wheel displacement, velocity and acceleration at k+1 for g_{k+1} = 0.
 
-    u = u0 + du . g per speed and wheel (du over modes), likewise u' and u'' (convective terms
-    v phi' and v^2 phi'' from the moving contact point).  Returns (u0, ud0, udd0) (n_v, n_J)
-    and (du, dud, dudd) (n_v, n_J, n_m).
+    Every one is affine in g_{k+1}: u = u0 + du . g per speed and wheel (du over modes),
+    likewise u' and u'' (convective terms v phi' and v^2 phi'' from the moving contact point;
+    the slopes are `_wheel_slopes`).  Returns (u0, ud0, udd0), each (n_v, n_J).
     """
     Q0, V0, A0 = pred
     qm, qmd, qmdd = mfk
     v, conv = plan.v, plan.conv
     vv = v[:, None]
-    gam_q, gam_v, gam_a = plan.gam_q, plan.gam_v, plan.gam_a
     qt0, qtd0, qtdd0 = Q0 + qm, V0 + qmd, A0 + qmdd
     u0 = qt0 @ ph.T
     ud0 = qtd0 @ ph.T + conv * vv * (qt0 @ dph.T)
     udd0 = qtdd0 @ ph.T + conv * (2 * vv * (qtd0 @ dph.T) + vv**2 * (qt0 @ d2ph.T))
-    du = ph[None] * gam_q[:, None, :]  # (v, j, m)
-    dud = ph[None] * gam_v[:, None, :] + conv * v[:, None, None] * dph[None] * gam_q[:, None, :]
-    dudd = ph[None] * gam_a[:, None, :] + conv * (
-        2 * v[:, None, None] * dph[None] * gam_v[:, None, :]
-        + (v**2)[:, None, None] * d2ph[None] * gam_q[:, None, :]
-    )
-    return (u0, ud0, udd0), (du, dud, dudd)
+    return u0, ud0, udd0
 
 
-def _unit_coupling(plan: _StepPlan, vs, J, units: _UnitPrediction, u0, ud0, du, dud, F0, dF):
+def _wheel_slopes(
+    plan: _StepPlan, ph: FloatArray, dph: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """du/dg and du'/dg (n_v, n_J, n_m) of the wheel motion (`_wheel_motion`)."""
+    gq, gv = plan.gam_q[:, None, :], plan.gam_v[:, None, :]
+    du = ph[None] * gq
+    dud = ph[None] * gv + plan.conv * plan.v[:, None, None] * dph[None] * gq
+    return du, dud
+
+
+def _force_slope(plan: _StepPlan, mJ, cJ, kJ, ph, dph, d2ph) -> FloatArray:
+    """dF/dg (n_v, n_J, n_m) of the wheel forces -(m u'' + c u' + k u): with du = phi g_q,
+    du' = phi g_v + conv v phi' g_q and du'' = phi g_a + conv (2 v phi' g_v + v^2 phi'' g_q),
+    grouped by shape."""
+    gq, gv, ga = plan.gam_q[:, None, :], plan.gam_v[:, None, :], plan.gam_a[:, None, :]
+    m_, c_, k_ = mJ[None, :, None], cJ[None, :, None], kJ[None, :, None]
+    vv, conv = plan.v[:, None, None], plan.conv
+    dF = ph[None] * (m_ * ga + c_ * gv + k_ * gq)
+    if conv:
+        dF += vv * dph[None] * (2 * m_ * gv + c_ * gq) + vv**2 * d2ph[None] * (m_ * gq)
+    return -dF
+
+
+def _coupling_structure(vs, J, ua_start: int, n_ua: int, cache: dict):
+    """The wheels of `J` that drive a unit of the window, their coupling rows and the 0/1
+    matrix S (n_ua, n_Ja) summing wheels into units; cached per (wheels, window) since they
+    change only when a wheel or a unit enters or leaves (None: no wheel of J has a unit)."""
+    key = (J.tobytes(), ua_start, n_ua)
+    if key not in cache:
+        U = vs.unit_of[J]
+        act = U >= 0
+        if not np.any(act):
+            cache[key] = None
+        else:
+            Ja, inv = np.nonzero(act)[0], U[act] - ua_start  # units relative to the window
+            S = np.zeros((n_ua, Ja.size))
+            S[inv, np.arange(Ja.size)] = 1.0
+            cache[key] = (Ja, inv, vs.kvec[J[act]], vs.cvec[J[act]], S)
+    return cache[key]
+
+
+def _unit_coupling(
+    plan: _StepPlan, vs, J, units: _UnitPrediction, u0, ud0, du, dud, F0, dF, cache: dict
+):
     """Condense the units with wheels in `J` into the wheel forces (F0, dF updated in place).
 
     The unit forcing from its wheels, -(kvec u + cvec u'), is affine in g_{k+1}, hence so are
     the units' y_{k+1} and y'_{k+1} and the suspension forces on the wheels.  Returns
     (y_{k+1} at g = 0, dy/dg (n_v, n_ua, b, n_m)), or None if no wheel in J has a unit.
     """
-    U = vs.unit_of[J]
-    act = U >= 0
-    if not np.any(act):
-        return None
-    Ja, inv = np.nonzero(act)[0], U[act] - units.ua.start  # units relative to the window
-    kv, cv = vs.kvec[J[act]], vs.cvec[J[act]]
     n_v, n_ua, b = units.y_free.shape
+    st = _coupling_structure(vs, J, units.ua.start, n_ua, cache)
+    if st is None:
+        return None
+    Ja, inv, kv, cv, S = st
     n_m = du.shape[2]
-    f0 = np.zeros((n_v, n_ua, b))
-    np.add.at(
-        f0,
-        (slice(None), inv),
-        -(kv[None] * u0[:, Ja, None] + cv[None] * ud0[:, Ja, None]),
-    )
-    df = np.zeros((n_v, n_ua, b, n_m))
-    np.add.at(
-        df,
-        (slice(None), inv),
-        -(kv[None, :, :, None] * du[:, Ja, None, :] + cv[None, :, :, None] * dud[:, Ja, None, :]),
-    )
+    # the forcing of each unit by its wheels (S sums the wheels of a unit)
+    f0 = -(S @ (kv[None] * u0[:, Ja, None] + cv[None] * ud0[:, Ja, None]))
+    w = kv[None, :, :, None] * du[:, Ja, None, :] + cv[None, :, :, None] * dud[:, Ja, None, :]
+    df = -(S @ w.reshape(n_v, Ja.size, b * n_m)).reshape(n_v, n_ua, b, n_m)
     Dia, a1 = units.Dia, plan.a1
-    y_new = units.y_free + np.einsum("vuab,vub->vua", Dia, f0)
-    dyu = np.einsum("vuab,vubm->vuam", Dia, df)
+    y_new = units.y_free + (Dia @ f0[..., None])[..., 0]
+    dyu = Dia @ df
     # average acceleration: y'_{k+1} = a1 (y_{k+1} - y_k) - y'_k
     yd0u = a1[:, None, None] * (y_new - units.ya) - units.yda
-    dydu = a1[:, None, None, None] * dyu
-    F0[:, Ja] -= np.einsum("jb,vjb->vj", kv, y_new[:, inv]) + np.einsum(
-        "jb,vjb->vj", cv, yd0u[:, inv]
-    )
-    dF[:, Ja] -= np.einsum("jb,vjbm->vjm", kv, dyu[:, inv]) + np.einsum(
-        "jb,vjbm->vjm", cv, dydu[:, inv]
-    )
+    F0[:, Ja] -= (kv[None] * y_new[:, inv] + cv[None] * yd0u[:, inv]).sum(-1)
+    # dy'/dg = a1 dy/dg
+    dF[:, Ja] -= ((kv[None] + a1[:, None, None] * cv[None])[..., None] * dyu[:, inv]).sum(2)
     return y_new, dyu
 
 
 def _wheel_coupling(
-    plan: _StepPlan, vs, J, sl: slice, pred, mfk, units: _UnitPrediction | None
+    plan: _StepPlan, vs, J, sl: slice, pred, mfk, units: _UnitPrediction | None, cache: dict
 ) -> tuple[FloatArray, FloatArray, FloatArray | None]:
     """Solve the step for the modal interaction force g_{k+1} with the wheels `J` on the span.
 
@@ -494,20 +516,21 @@ def _wheel_coupling(
     P = vs.P
     ph, dph, d2ph = plan.ph[sl], plan.dph[sl], plan.d2ph[sl]
     mJ, cJ, kJ = vs.m[J], vs.c[J], vs.k[J]
-    (u0, ud0, udd0), (du, dud, dudd) = _wheel_motion(plan, pred, mfk, ph, dph, d2ph)
+    u0, ud0, udd0 = _wheel_motion(plan, pred, mfk, ph, dph, d2ph)
     F0 = P[J][None] - (mJ * udd0 + cJ * ud0 + kJ * u0)
-    dF = -(mJ[None, :, None] * dudd + cJ[None, :, None] * dud + kJ[None, :, None] * du)
+    dF = _force_slope(plan, mJ, cJ, kJ, ph, dph, d2ph)
     coupled = None
     if units is not None:
-        coupled = _unit_coupling(plan, vs, J, units, u0, ud0, du, dud, F0, dF)
+        du, dud = _wheel_slopes(plan, ph, dph)
+        coupled = _unit_coupling(plan, vs, J, units, u0, ud0, du, dud, F0, dF, cache)
     # g_{k+1} = (1/M) sum_j phi_j (F_j - P_j) ; MF carries P_j
     Minv = plan.Minv
     g0 = ((F0 - P[J][None]) @ ph) * Minv
-    T = np.einsum("jn,vjm->vnm", ph, dF) * Minv[None, :, None]
+    T = (ph.T @ dF) * Minv[None, :, None]  # (n_v, n_m, n_m)
     g_new = np.linalg.solve(plan.eye - T, g0[..., None])[..., 0]
-    Fc = F0 + np.einsum("vjm,vm->vj", dF, g_new)
+    Fc = F0 + (dF @ g_new[..., None])[..., 0]
     if coupled is not None:
-        y_new = coupled[0] + np.einsum("vuam,vm->vua", coupled[1], g_new)
+        y_new = coupled[0] + (coupled[1] @ g_new[:, None, :, None])[..., 0]
     else:
         y_new = None if units is None else units.y_free
     return g_new, Fc, y_new
@@ -555,6 +578,7 @@ def fixed_step(
     disp, acc = PeakTracker(n_v, n_obs), PeakTracker(n_v, n_obs)
     contact = ContactTracker(n_v)
     hist = HistoryRecorder(vs.P, vs.n_units) if record else None
+    cache: dict = {}  # coupling structure per (wheels on the span, units' window)
     for k in range(plan.n_steps):
         qm, qmd, qmdd = mf.at(k)
         Q0, V0, A0 = _bridge_predictor(plan, q, qd, g)
@@ -563,7 +587,9 @@ def fixed_step(
         pred = units.predict(k)
         Fc = None
         if J.size:
-            g_new, Fc, y_new = _wheel_coupling(plan, vs, J, sl, (Q0, V0, A0), (qm, qmd, qmdd), pred)
+            g_new, Fc, y_new = _wheel_coupling(
+                plan, vs, J, sl, (Q0, V0, A0), (qm, qmd, qmdd), pred, cache
+            )
             contact.update(Fc, J, vs.P, (k + 1) * ds, vs.axle_positions)
         else:
             g_new = np.zeros_like(g)
