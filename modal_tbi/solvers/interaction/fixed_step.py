@@ -391,14 +391,11 @@ class _Units:
         ua = slice(lo, max(hi, lo))
         ya, yda, ydda = self.y[:, ua], self.yd[:, ua], self.ydd[:, ua]
         a0, a1, dt = plan.a0, plan.a1, plan.dt
-        Ry = np.einsum(
-            "uab,vub->vua",
-            vs.M_u[ua],
-            a0[:, None, None] * ya + (4.0 / dt)[:, None, None] * yda + ydda,
-        )
-        Ry += np.einsum("uab,vub->vua", vs.C_u[ua], a1[:, None, None] * ya + yda)
+        rm = a0[:, None, None] * ya + (4.0 / dt)[:, None, None] * yda + ydda
+        rc = a1[:, None, None] * ya + yda
+        Ry = vs.M_u[ua] @ rm[..., None] + vs.C_u[ua] @ rc[..., None]  # (n_v, n_ua, b, 1)
         Dia = plan.Dinv[:, ua]
-        y_free = np.einsum("vuab,vub->vua", Dia, Ry)
+        y_free = (Dia @ Ry)[..., 0]
         return _UnitPrediction(ua, ya, yda, ydda, Dia, y_free)
 
     def advance(self, pred: _UnitPrediction | None, y_new: FloatArray | None) -> None:
