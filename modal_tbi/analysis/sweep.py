@@ -247,20 +247,12 @@ def _with_contact(model: str, train: str, found: list, evaluations: list, events
 def _refine(s: Setup, lm: LoadModel, tr: Train, v, pk: PeakResult, options: dict, threshold: float):
     """The refined local maxima of one train and load model (`refine.refine`) and the
     evaluations made, on the sweep's speeds sorted ascending."""
-    order = np.argsort(v, kind="stable")
-    vs = v[order]
-    grid = PeakResult(
-        acceleration=pk.acceleration[order],
-        displacement=pk.displacement[order],
-        acceleration_time=pk.acceleration_time[order],
-        displacement_time=pk.displacement_time[order],
-    )
-    distinct = np.concatenate([[True], np.diff(vs) > 0])  # repeated speeds: one bracket point
-    grid = PeakResult(*(getattr(grid, q)[distinct] for q in _PEAK_FIELDS))
+    vs, first = np.unique(v, return_index=True)  # ascending; a repeated speed counts once
+    grid = PeakResult(*(getattr(pk, q)[first] for q in _PEAK_FIELDS))
     candidates = refine_.resonance_speeds(tr, s.modes, vs[0], vs[-1])
     return refine_.refine(
         lambda sp: sweep_peaks(s, tr, lm, sp, v_ref=float(vs[0]), **options),
-        vs[distinct],
+        vs,
         grid,
         refine_.curves(s.x_obs, s.deck),
         s.x_obs,

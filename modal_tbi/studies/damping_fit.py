@@ -336,12 +336,16 @@ def _mf_sweep(bridge, train, speeds, dz, kwargs) -> SweepResult:
 def window_peak(r: SweepResult, model: str, sel: slice | NDArray = slice(None)):
     """The largest value of `model`'s acceleration envelope over the grid speeds `sel` and
     the refined maxima within their range (a refined sweep), and its speed [m/s]."""
-    env = r.envelope(model)
+    return _window_max(r.envelope(model), r.speed, r.refined_peaks(model), sel)
+
+
+def _window_max(env: FloatArray, v: FloatArray, refined, sel) -> tuple[float, float]:
+    """max of `env` over the speeds `sel` and of the `refined` maxima within their range."""
     idx = np.arange(env.size)[sel]
     i = int(idx[np.argmax(env[idx])])
-    value, speed = float(env[i]), float(r.speed[i])
-    lo, hi = r.speed[idx].min(), r.speed[idx].max()
-    for p in r.refined_peaks(model):
+    value, speed = float(env[i]), float(v[i])
+    lo, hi = v[idx].min(), v[idx].max()
+    for p in refined:
         if lo <= p.speed <= hi and p.value > value:
             value, speed = p.value, p.speed
     return value, speed
@@ -414,9 +418,7 @@ class _TBI:
 
     def peak(self, sel: slice | NDArray = slice(None)) -> tuple[float, float]:
         if self.r is None:  # a given envelope: its grid values
-            idx = np.arange(self.env.size)[sel]
-            i = int(idx[np.argmax(self.env[idx])])
-            return float(self.env[i]), float(self.v[i])
+            return _window_max(self.env, self.v, (), sel)
         return window_peak(self.r, self.model, sel)
 
 
