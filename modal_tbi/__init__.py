@@ -14,6 +14,7 @@ from ._version import __version__
 from .analysis import load_effects, simulate, sweep
 from .bridges import (
     ContinuousBeam,
+    ModalTable,
     SimplySupportedBeam,
     SpanSeries,
     SpringSupportedBeam,
@@ -60,6 +61,7 @@ __all__ = [
     "RunInfo",
     "SimplySupportedBeam",
     "SpanSeries",
+    "ModalTable",
     "SolverError",
     "SpringSupportedBeam",
     "Support",

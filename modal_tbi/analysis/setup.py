@@ -273,6 +273,17 @@ def input_warnings(
                 f"EN 1991-2 rule (f <= max(30 Hz, 1.5 f1, f3) = {cutoff:.4g} Hz): the peaks may "
                 "be underestimated; use the default mode set or more modes",
             )
+    top = getattr(s.bridge, "highest_frequency", None)  # a modal table ends somewhere
+    if top is not None and n_modes is None and fmax is None:
+        n_en, cutoff = en_mode_rule(s.bridge)
+        if cutoff > top:
+            record_warning(
+                records,
+                AccuracyWarning,
+                f"bridge {s.bridge.name or '(unnamed)'}: its table ends at {top:.4g} Hz, below "
+                f"the EN 1991-2 cut-off max(30 Hz, 1.5 f1, f3) = {cutoff:.4g} Hz: modes above "
+                "the table are missing; export more modes from the FE model",
+            )
     if fixed_steps is not None and float(fixed_steps) < MIN_ACCURATE_STEPS:
         record_warning(
             records,

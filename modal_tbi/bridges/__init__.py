@@ -7,7 +7,8 @@
 - `catalogue`: the catalogue bridges (one TOML file each in ``data/bridges``) and the bridge
   TOML format.
 
-FE-imported modes join here as a further bridge type.
+- `table`: modes tabulated along the track line, e.g. exported from an FE program
+  (`ModalTable`).
 """
 
 from .beams import SimplySupportedBeam, SpringSupportedBeam, Support
@@ -21,13 +22,15 @@ from .catalogue import (
 )
 from .continuous import ContinuousBeam
 from .series import SpanSeries
+from .table import ModalTable
 
-Bridge = SimplySupportedBeam | SpringSupportedBeam | ContinuousBeam | SpanSeries
+Bridge = SimplySupportedBeam | SpringSupportedBeam | ContinuousBeam | SpanSeries | ModalTable
 
 __all__ = [
     "BRIDGE_DIR",
     "Bridge",
     "ContinuousBeam",
+    "ModalTable",
     "SimplySupportedBeam",
     "SpanSeries",
     "SpringSupportedBeam",

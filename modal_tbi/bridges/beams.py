@@ -265,6 +265,8 @@ def mode_resources(bridge: Bridge, n: int) -> tuple[float, float]:
     """
     if isinstance(bridge, SimplySupportedBeam):
         return _SS_BYTES_PER_MODE * n, float(n)
+    if hasattr(bridge, "fit_report"):  # a modal table: fitted once, at construction
+        return 8.0 * n * bridge.x.size * 4, float(n)
     if hasattr(bridge, "decks"):  # a series: every deck computes n modes
         parts = [mode_resources(d, n) for d in bridge.decks]
         return sum(p[0] for p in parts), sum(p[1] for p in parts)

@@ -12,13 +12,16 @@ from functools import cache
 from os import PathLike
 from pathlib import Path
 
+import numpy as np
+
 from .._toml import read_toml, short_repr
 from ..errors import DataFileError, InvalidModelError, bad_value, closest_name, unknown_name
 from .beams import SimplySupportedBeam, SpringSupportedBeam, Support
 from .continuous import ContinuousBeam
 from .series import SpanSeries
+from .table import ModalTable, modal_table_from_dict
 
-Bridge = SimplySupportedBeam | SpringSupportedBeam | ContinuousBeam | SpanSeries
+Bridge = SimplySupportedBeam | SpringSupportedBeam | ContinuousBeam | SpanSeries | ModalTable
 
 BRIDGE_DIR = Path(__file__).resolve().parent.parent / "data" / "bridges"
 
@@ -50,6 +53,8 @@ def _toml_number(table: dict, key: str, where: str, default: float | None = None
 
 def bridge_from_dict(data: dict, where: str = "bridge") -> Bridge:
     """Build a bridge from the documented TOML layout (already parsed to a dict)."""
+    if data.get("type") == "modal-table":
+        return modal_table_from_dict(data, where)
     allowed = sorted(_TOP_KEYS | {"left", "right", "spans_m", "supports", "decks"})
     unknown = sorted(set(data) - set(allowed), key=str)
     if unknown:
@@ -62,8 +67,8 @@ def bridge_from_dict(data: dict, where: str = "bridge") -> Bridge:
     kind = data.get("type")
     if kind not in ("simply-supported", "spring-supported", "continuous", "series"):
         raise DataFileError(
-            f"{where}: field 'type' = {short_repr(kind)}: "
-            'give "simply-supported", "spring-supported", "continuous" or "series"'
+            f"{where}: field 'type' = {short_repr(kind)}: give \"simply-supported\", "
+            '"spring-supported", "continuous", "series" or "modal-table"'
         )
     for key in ("name", "source"):
         if key in data and not isinstance(data[key], str):
@@ -213,7 +218,8 @@ def bridge_from_toml(path: str | Path) -> Bridge:
 def load_bridge(name_or_path: str | Path | Bridge) -> Bridge:
     """A catalogue bridge by name (case-insensitive) or a bridge TOML file."""
     if isinstance(
-        name_or_path, SimplySupportedBeam | SpringSupportedBeam | ContinuousBeam | SpanSeries
+        name_or_path,
+        SimplySupportedBeam | SpringSupportedBeam | ContinuousBeam | SpanSeries | ModalTable,
     ):
         return name_or_path
     if not isinstance(name_or_path, str | PathLike):
@@ -239,10 +245,14 @@ def load_bridge(name_or_path: str | Path | Bridge) -> Bridge:
 def _masses(b):
     if isinstance(b, SpanSeries):
         return tuple(float(d.mass_per_length) for d in b.decks)
+    if isinstance(b, ModalTable):
+        return None if b.mass_per_length is None else tuple(np.ravel(b.mass_per_length))
     return b.mass_per_length
 
 
 def _mu_text(mu) -> str:
+    if mu is None:
+        return "not given"
     if isinstance(mu, tuple):
         return f"{min(mu):g}-{max(mu):g}"
     return f"{mu:g}"
@@ -258,6 +268,7 @@ def list_bridges() -> list[tuple[str, str]]:
             SpringSupportedBeam: "spring supported",
             ContinuousBeam: f"continuous, {getattr(b, 'n_spans', 1)} spans",
             SpanSeries: f"series of {len(getattr(b, 'decks', ()))} decks",
+            ModalTable: f"tabulated modes ({getattr(b, 'frequencies', ()).__len__()})",
         }[type(b)]
         out.append(
             (

@@ -27,6 +27,7 @@ from ..errors import InvalidModelError, bad_value
 from .beams import SimplySupportedBeam, SpringSupportedBeam
 from .continuous import ContinuousBeam
 from .series import SpanSeries
+from .table import ModalTable
 
 FloatArray = NDArray[np.float64]
 
@@ -108,10 +109,22 @@ def _cubics(bridge, x: ArrayLike, xi: ArrayLike) -> tuple[FloatArray, FloatArray
     return np.where(left[..., None], cl[None], cr[None]), xs[:, None]
 
 
+def _refuse_table(bridge) -> None:
+    if isinstance(bridge, ModalTable):
+        raise bad_value(
+            "bridge",
+            bridge.name or "ModalTable",
+            "static lines (moments, shear, static deflection) need the structure, which a "
+            "modal table does not give: use its accelerations and displacements, or model the "
+            "deck as a beam type for load effects",
+        )
+
+
 def influence_lines(bridge, x: ArrayLike, xi: ArrayLike) -> tuple[FloatArray, FloatArray]:
     """Bending moment [N m] and shear [N] at the sections `x` [m] under a unit load (1 N) at
     each position `xi` [m] on the span: arrays (n_x, n_xi).  At a section under the load the
     shear is the value just left of it (x <= xi); at x = 0 the value just right."""
+    _refuse_table(bridge)
     if isinstance(bridge, ContinuousBeam):
         out = _continuous_lines(bridge, x, xi)
         return out["moment"], out["shear"]
@@ -127,6 +140,7 @@ def influence_lines(bridge, x: ArrayLike, xi: ArrayLike) -> tuple[FloatArray, Fl
 def deflection_lines(bridge, x: ArrayLike, xi: ArrayLike) -> tuple[FloatArray, FloatArray]:
     """Deflection [m] (in the load's direction) and rotation dw/dx [rad] at the sections `x`
     [m] under a unit load (1 N) at each position `xi` [m]: arrays (n_x, n_xi)."""
+    _refuse_table(bridge)
     if isinstance(bridge, ContinuousBeam):
         out = _continuous_lines(bridge, x, xi)
         return out["deflection"], out["rotation"]

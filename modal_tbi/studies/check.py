@@ -40,7 +40,14 @@ from scipy import optimize
 from .._version import __version__
 from ..analysis import load_effects, sweep
 from ..analysis.load_effects import lm71_static
-from ..bridges import Bridge, ContinuousBeam, SimplySupportedBeam, SpanSeries, load_bridge
+from ..bridges import (
+    Bridge,
+    ContinuousBeam,
+    ModalTable,
+    SimplySupportedBeam,
+    SpanSeries,
+    load_bridge,
+)
 from ..codes import en1990_a2 as a2
 from ..codes import en1991_2 as ec
 from ..errors import SpeedRangeEdgeWarning, bad_value
@@ -145,6 +152,14 @@ def check(
         The command line that reproduces the check (for the report).
     """
     br = load_bridge(bridge)
+    if isinstance(br, ModalTable):
+        raise bad_value(
+            "bridge",
+            br.name or "ModalTable",
+            "the design check needs the structure (its type for the dynamic factor and L_phi, "
+            "and its statics for LM71): check the beam model of the deck; a modal table "
+            "gives accelerations and displacements in sweep",
+        )
     if isinstance(br, SpanSeries):
         raise bad_value(
             "bridge",
