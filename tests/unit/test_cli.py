@@ -23,11 +23,13 @@ def test_bridges_and_trains_listing(capsys):
     # the catalogue is discovered from data/bridges/*.toml and listed in alphabetical order
     assert names == [
         "ava",
+        "ava-fe",
         "bryngean",
         "erri-d214-10m",
         "norra-kungsvagen",
         "orrvik",
         "sbd-three-span",
+        "series-3x10m",
         "yang-wu-2001",
     ]
     rc, out, _ = run(capsys, "trains")
