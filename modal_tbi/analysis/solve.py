@@ -14,12 +14,25 @@ from numpy.typing import NDArray
 from .. import _limits
 from ..solvers.interaction import CoupledProblem, fixed_step_sweep
 from ..solvers.load_models import LoadModel
-from ..solvers.moving_forces import solve_modal
-from ..solvers.peaks import PeakResult, peaks
+from ..solvers.moving_forces import mf_resources, solve_modal
+from ..solvers.peaks import PeakResult, PeakSearch, peaks
 from ..trains import Train
 from .setup import Setup
 
 FloatArray = NDArray[np.float64]
+
+
+#: the moving-force solution of one train is computed for as many speeds at once as keep its
+#: arrays (`mf_resources`) below this size [bytes]: a long viaduct (many segments, tens of
+#: modes) then runs in chunks of speeds instead of being refused; one span never needs two
+MF_CHUNK_BYTES = 512 * 2**20
+
+
+def mf_speed_chunks(s: Setup, train: Train, n_speeds: int) -> list[slice]:
+    """Slices of the speeds solved together (`MF_CHUNK_BYTES`)."""
+    per_speed, _ = mf_resources(s.modes, train.axle_positions.size, 1, s.phi_obs.shape[0])
+    step = max(1, min(n_speeds, int(MF_CHUNK_BYTES // max(per_speed, 1.0))))
+    return [slice(i, min(n_speeds, i + step)) for i in range(0, n_speeds, step)]
 
 
 def coupled_problem(
@@ -48,13 +61,24 @@ def sweep_peaks(
     the step in train position set by `v_ref`, default the lowest speed; see
     `fixed_step_sweep`)."""
     if not lm.interaction:
-        sol = solve_modal(s.modes, train.axle_positions, train.axle_loads, v, s.zeta)
-        search = peaks(
-            sol,
-            s.phi_obs,
-            samples_per_period=samples_per_period,
-            envelope=False if s.envelope is None else s.envelope,
-        )
+        parts = []
+        for sl in mf_speed_chunks(s, train, v.size):
+            sol = solve_modal(s.modes, train.axle_positions, train.axle_loads, v[sl], s.zeta)
+            parts.append(
+                peaks(
+                    sol,
+                    s.phi_obs,
+                    samples_per_period=samples_per_period,
+                    envelope=False if s.envelope is None else s.envelope,
+                )
+            )
+        search = {
+            p: PeakSearch(
+                value=np.concatenate([q[p].value for q in parts]),
+                time=np.concatenate([q[p].time for q in parts]),
+            )
+            for p in parts[0]
+        }
         return PeakResult.from_search(search)
     pb = coupled_problem(s, train, lm, convective, sim_wheel_mass)
     return fixed_step_sweep(

@@ -36,7 +36,7 @@ from .setup import (
     setup,
     train_list,
 )
-from .solve import coupled_problem, sweep_peaks
+from .solve import coupled_problem, mf_speed_chunks, sweep_peaks
 
 
 def sweep(
@@ -451,7 +451,8 @@ def _check_resources(
                 tbi_ev += ev
             else:
                 mem, ev = mf_resources(s.modes, tr.axle_positions.size, v.size, n_obs)
-                mf_mem.append(mem)
+                chunk = max(c.stop - c.start for c in mf_speed_chunks(s, tr, v.size))
+                mf_mem.append(mem * chunk / v.size)  # solved in chunks of speeds
                 mf_ev += ev
     if tbi_ev:
         _limits.check(

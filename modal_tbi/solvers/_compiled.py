@@ -122,6 +122,7 @@ def dense_abs(iv_s, ie_s, n_pts, dh, A, B, s0, mu, active, phi_obs, orders):  # 
     fac_h = np.empty(n_m, dtype=np.complex128)
     cur_b = np.empty((n_m, n_k), dtype=np.complex128)
     fac_b = np.empty((n_m, n_k), dtype=np.complex128)
+    direct = np.empty((n_m, n_k), dtype=np.bool_)
     val = np.empty((n_o, n_m))
     row = 0
     for b in range(iv_s.size):
@@ -134,6 +135,9 @@ def dense_abs(iv_s, ie_s, n_pts, dh, A, B, s0, mu, active, phi_obs, orders):  # 
             for k in range(n_k):
                 cur_b[m, k] = B[ie, iv, m, k]
                 fac_b[m, k] = cmath.exp(mu[iv, m, k] * h)
+                # a growing term is advanced by the same recurrence unless the interval's end
+                # would pass the clip of `evaluate` (then each sample directly, clipped)
+                direct[m, k] = mu[iv, m, k].real * h * (n_pts[b] - 1) > _EXP_CLIP
                 for j in range(n_o):
                     mpw[m, k, j] = _ipow(mu[iv, m, k], orders[j])
         for i in range(n_pts[b]):
@@ -146,7 +150,7 @@ def dense_abs(iv_s, ie_s, n_pts, dh, A, B, s0, mu, active, phi_obs, orders):  # 
                     if not active[ie, k]:
                         continue
                     z = mu[iv, m, k]
-                    if z.real > 0.0:  # growing term: direct, clipped as in `evaluate`
+                    if direct[m, k]:  # growing past the clip: direct, clipped as in `evaluate`
                         e = cmath.exp(complex(min(z.real * tau, _EXP_CLIP), z.imag * tau))
                         be = B[ie, iv, m, k] * e
                     else:

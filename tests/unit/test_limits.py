@@ -144,15 +144,40 @@ def test_speed_text_of_too_many_values_refused():
 
 
 def test_fine_speed_step_sweep_refused_before_work():
-    """0.003 km/h over 100-400 km/h on orrvik under ICE 2: ~30 GiB of amplitudes."""
+    """0.003 km/h over 100-400 km/h on orrvik under ICE 2: ~30 GiB of amplitudes, solved in
+    chunks of speeds (`analysis.solve.MF_CHUNK_BYTES`), so the work (2.7e9 evaluations) is
+    what refuses it."""
     v = parse_speeds("100:400:0.003")
     t0 = time.perf_counter()
     with pytest.raises(mt.InvalidModelError) as e:
         mt.sweep("orrvik", "ICE2", v)
     assert time.perf_counter() - t0 < 5.0
-    _one_line(e.value, "n_speeds=100001", "GiB", "coarser speed step", ENV_MEMORY)
+    _one_line(e.value, "n_speeds=100001", "evaluations", "coarser speed step", ENV_EVALUATIONS)
     with pytest.raises(mt.InvalidModelError, match="n_speeds=1000000"):
         mt.sweep("erri-d214-10m", "ICE2", np.linspace(40, 100, 10**6))
+
+
+def test_mf_speeds_are_chunked_to_a_memory_bound():
+    """A long viaduct's amplitudes (n_ev x n_v x n_m x n_k) are solved a chunk of speeds at a
+    time: each chunk's estimate stays below MF_CHUNK_BYTES and the chunks cover the speeds
+    once, in order; one span at 281 speeds is one chunk."""
+    from modal_tbi.analysis.solve import MF_CHUNK_BYTES, mf_speed_chunks
+
+    long = mt.ContinuousBeam([20.0] * 10, 5e10, 1.8e4, 0.01)
+    s = setup(long, None, 30.0, 0.0, None, False)
+    tr = mt.load_train("HSLM-A1")
+    chunks = mf_speed_chunks(s, tr, 281)
+    assert len(chunks) > 1 and chunks[0].start == 0 and chunks[-1].stop == 281
+    assert all(a.stop == b.start for a, b in zip(chunks[:-1], chunks[1:], strict=True))
+    width = chunks[0].stop
+    mem = mf_resources(s.modes, tr.axle_positions.size, width, s.phi_obs.shape[0])[0]
+    assert (
+        mem
+        <= MF_CHUNK_BYTES
+        < mf_resources(s.modes, tr.axle_positions.size, width + 1, s.phi_obs.shape[0])[0]
+    )
+    one = setup("erri-d214-10m", None, None, 0.0, None, False)
+    assert mf_speed_chunks(one, tr, 281) == [slice(0, 281)]
 
 
 def test_sweep_estimate_counts_the_concurrent_trains():
@@ -257,3 +282,18 @@ def test_usual_requests_are_within_the_limits(bridge, train, speeds_kmh, models,
         _check_resources(s, lms, trains, speeds_kmh * KMH, 4, 10.0, Limits(), (True, True))
     for name in ("ava", "bryngean", "erri-d214-10m", "norra-kungsvagen", "orrvik"):
         assert mode_resources(mt.load_bridge(name), 200)[0] < 0.2 * Limits().memory_gib * GIB
+
+
+def test_chunked_mf_sweep_equals_one_pass(monkeypatch):
+    """Speeds solved in chunks give the same peaks as one pass (each speed's solution is
+    independent of the others: to rounding)."""
+    from modal_tbi.analysis import solve as solve_mod
+
+    v = np.linspace(150, 350, 23) * KMH
+    one = mt.sweep("sbd-three-span", "HSLM-A1", v).results["MF"]
+    monkeypatch.setattr(solve_mod, "MF_CHUNK_BYTES", 1.0)  # one speed per chunk
+    s = setup("sbd-three-span", None, None, 0.0, None, False)
+    assert len(solve_mod.mf_speed_chunks(s, mt.load_train("HSLM-A1"), v.size)) == v.size
+    many = mt.sweep("sbd-three-span", "HSLM-A1", v).results["MF"]
+    np.testing.assert_allclose(many.acceleration, one.acceleration, rtol=1e-12)
+    np.testing.assert_allclose(many.displacement, one.displacement, rtol=1e-12)
