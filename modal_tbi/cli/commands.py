@@ -351,7 +351,14 @@ def _cmd_damping_curve(a) -> int:
         raise bad_value(
             "--masses", a.masses, "give masses per length in kg/m, e.g. 10000,20000"
         ) from None
-    fam = bridge_family(parse_range(a.spans, "--spans"), a.frequencies, masses, a.bridge_type)
+    fam = bridge_family(
+        parse_range(a.spans, "--spans"),
+        a.frequencies,
+        masses,
+        a.bridge_type,
+        kind=a.kind,
+        n_spans=a.n_spans,
+    )
     ck = Path(str(out) + ".progress.jsonl") if out else None
     res = damping_curve(
         fam,
@@ -401,6 +408,8 @@ def _cmd_span_sweep(a) -> int:
         speeds=_speeds(a.speeds),
         bridge_type=a.bridge_type,
         mass_per_length=a.mass,
+        kind=a.kind,
+        n_spans=a.n_spans,
         executor=a.scheduler,
         workers=a.workers,
         progress=_progress(a),

@@ -215,6 +215,19 @@ def _batch_command(sub, name: str, helptext: str):
         default="prestressed-concrete",
         help="EN 1991-2 damping class: steel-composite, prestressed-concrete, reinforced-concrete",
     )
+    p.add_argument(
+        "--kind",
+        default="simply-supported",
+        choices=["simply-supported", "continuous", "series"],
+        help="bridges of the family: simply supported, continuous beams of --n-spans equal "
+        "spans, or series of --n-spans identical decks",
+    )
+    p.add_argument(
+        "--n-spans",
+        type=_positive_int,
+        default=3,
+        help="spans (decks) of a continuous beam (series)",
+    )
     p.add_argument("--workers", type=_workers, default=None, help="local worker processes (>= 1)")
     p.add_argument(
         "--scheduler", metavar="ADDRESS", type=_address, help="dask.distributed scheduler address"

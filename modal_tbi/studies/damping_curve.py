@@ -1,8 +1,12 @@
 """Batches over bridge families: regenerate the additional-damping curve.
 
-A *bridge family* is a set of simply supported beams: spans, first frequencies spread between
-the EN 1991-2 lower and upper limits, masses per length over a range, damping from the EN
-lower-bound table for a bridge type.  Each (bridge, train) pair is one task; tasks run on a
+A *bridge family* is a set of bridges of one kind: simply supported beams (the EN curve's
+own family), continuous beams of ``n_spans`` equal spans on rigid pinned supports, or series of
+``n_spans`` identical simply supported decks; spans, first frequencies spread between the EN
+1991-2 lower and upper limits for the span, masses per length over a range, damping from the
+EN lower-bound table for a bridge type.  n equal pinned spans have the single span's first
+frequency (the first mode is every span's sine, alternating), so one EI formula gives f1 for
+every kind.  Each (bridge, train) pair is one task; tasks run on a
 `concurrent.futures` executor through `studies.runner.run_tasks` (local processes by default;
 any executor, e.g. the one of a dask.distributed client, works unchanged), finished rows are
 appended to a JSON-lines checkpoint so an interrupted run resumes without redoing them.
@@ -25,7 +29,7 @@ import numpy as np
 
 from .. import _json
 from .._validate import check_int, positive
-from ..bridges import SimplySupportedBeam
+from ..bridges import ContinuousBeam, SimplySupportedBeam, SpanSeries
 from ..codes import en1991_2 as ec
 from ..codes.erri_d214 import band_speeds
 from ..errors import InvalidModelError, MissingDependencyError, bad_value
@@ -57,14 +61,18 @@ FIELDS = (
     "message",
     "contact_loss",
     "min_contact_ratio",
+    "kind",
+    "n_spans",
 )
 #: bumped whenever `_curve_task` changes what a row holds (part of every checkpoint key)
-ROW_SCHEMA = "damping-curve/3"
+ROW_SCHEMA = "damping-curve/4"
 
 
 #: the largest bridge family `bridge_family` builds (a study of that many bridges x trains
 #: takes hours on a workstation: split it)
 MAX_FAMILY = 100_000
+#: the bridge kinds of a family and the prefix of their names
+KINDS = {"simply-supported": "SS", "continuous": "CB", "series": "SER"}
 
 
 def bridge_family(
@@ -72,8 +80,11 @@ def bridge_family(
     n_frequencies: int = 3,
     masses: Sequence[float] = (10_000.0, 20_000.0),
     bridge_type: str = "prestressed-concrete",
+    *,
+    kind: str = "simply-supported",
+    n_spans: int = 3,
 ) -> list[dict[str, Any]]:
-    """Simply supported bridges: every span x frequencies between the EN limits x masses.
+    """Bridges of one kind: every span x frequencies between the EN limits x masses.
 
     Parameters
     ----------
@@ -86,13 +97,26 @@ def bridge_family(
         Masses per length [kg/m].
     bridge_type : str
         For the lower-bound damping of EN 1991-2 Table 6.6.
+    kind : str
+        ``"simply-supported"`` (default), ``"continuous"`` (`n_spans` equal spans, rigid
+        pinned supports) or ``"series"`` (`n_spans` identical simply supported decks).
+    n_spans : int
+        Spans of a continuous beam or decks of a series (ignored for simply supported).
 
     Returns
     -------
     list of dict
-        Bridge specifications (``name``, ``span_m``, ``EI_Nm2``, ``mass_kg_per_m``,
-        ``damping_percent``, ``f1_hz``), picklable and JSON-able.
+        Bridge specifications (``name``, ``kind``, ``n_spans``, ``span_m`` (each span),
+        ``EI_Nm2``, ``mass_kg_per_m``, ``damping_percent``, ``f1_hz``), picklable and JSON-able.
     """
+    if kind not in KINDS:
+        raise bad_value("kind", kind, f"use one of {', '.join(KINDS)}")
+    n_spans = (
+        1
+        if kind == "simply-supported"
+        else check_int(n_spans, "n_spans", 1, 100, "give a whole number of spans, 1 ... 100")
+    )
+    prefix = KINDS[kind] + (str(n_spans) if n_spans > 1 else "")
     spans = [positive("spans", L, "m") for L in spans]
     masses = [positive("masses", m, "kg/m") for m in masses]
     n_frequencies = check_int(
@@ -117,7 +141,9 @@ def bridge_family(
                 EI = m * (2 * math.pi * f1 * L**2 / math.pi**2) ** 2
                 out.append(
                     {
-                        "name": f"SS L={L:g} f1={f1:.3g} m={m:g}",
+                        "name": f"{prefix} L={L:g} f1={f1:.3g} m={m:g}",
+                        "kind": kind,
+                        "n_spans": n_spans,
                         "span_m": float(L),
                         "EI_Nm2": float(EI),
                         "mass_kg_per_m": float(m),
@@ -128,14 +154,16 @@ def bridge_family(
     return out
 
 
-def _beam(spec: dict[str, Any]) -> SimplySupportedBeam:
-    return SimplySupportedBeam(
-        spec["span_m"],
-        spec["EI_Nm2"],
-        spec["mass_kg_per_m"],
-        spec["damping_percent"] / 100.0,
-        name=spec["name"],
-    )
+def _beam(spec: dict[str, Any]) -> SimplySupportedBeam | ContinuousBeam | SpanSeries:
+    """The bridge of a family specification (no ``kind``: simply supported)."""
+    kind, n = spec.get("kind", "simply-supported"), int(spec.get("n_spans", 1))
+    args = (spec["EI_Nm2"], spec["mass_kg_per_m"], spec["damping_percent"] / 100.0)
+    if kind == "continuous":
+        return ContinuousBeam([spec["span_m"]] * n, *args, name=spec["name"])
+    deck = SimplySupportedBeam(spec["span_m"], *args, name=spec["name"])
+    if kind == "series":
+        return SpanSeries([deck] * n, name=spec["name"])
+    return deck
 
 
 def dimensionless(spec: dict[str, Any], train: Train) -> dict[str, float]:
@@ -165,8 +193,8 @@ def _curve_task(task: dict[str, Any]) -> dict[str, Any]:
     speeds = np.asarray(task["speeds"], dtype=float)
     beam = _beam(spec)
     n_modes = task.get("n_modes")
-    if n_modes is None:  # ERRI D214: modes up to 30 Hz (at least the first), at most 3
-        n_modes = min(3, max(1, beam.frequencies_below(30.0)))
+    if n_modes is None:  # ERRI D214: modes up to 30 Hz (at least the first), at most 3 (per span)
+        n_modes = min(3 * int(spec.get("n_spans", 1)), max(1, beam.frequencies_below(30.0)))
     try:
         fit = fit_additional_damping(
             beam,
@@ -185,6 +213,8 @@ def _curve_task(task: dict[str, Any]) -> dict[str, Any]:
             bridge=spec["name"],
             train=train.name,
             model=task["model"].upper(),
+            kind=spec.get("kind", "simply-supported"),
+            n_spans=int(spec.get("n_spans", 1)),
             span_m=spec["span_m"],
             f1_hz=spec["f1_hz"],
             mass_kg_per_m=spec["mass_kg_per_m"],
@@ -205,6 +235,8 @@ def _curve_task(task: dict[str, Any]) -> dict[str, Any]:
         "bridge": spec["name"],
         "train": train.name,
         "model": fit.model,
+        "kind": spec.get("kind", "simply-supported"),
+        "n_spans": int(spec.get("n_spans", 1)),
         "span_m": spec["span_m"],
         "f1_hz": spec["f1_hz"],
         "mass_kg_per_m": spec["mass_kg_per_m"],

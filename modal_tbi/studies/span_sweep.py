@@ -1,4 +1,5 @@
-"""ERRI-style span sweeps: one simply supported bridge per span, peaks per load model.
+"""ERRI-style span sweeps: one bridge per span (simply supported, or a continuous beam or a
+series of `n_spans` such spans), peaks per load model.
 
 f1 of each span is the geometric mean of the EN 1991-2 first-frequency limits and the damping
 the EN lower bound of the bridge type; the rows hold the peaks over the speed band and the
@@ -16,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from .. import _json
-from .._validate import positive
+from .._validate import check_int, positive
 from ..analysis import sweep
 from ..codes import en1991_2 as ec
 from ..codes.erri_d214 import band_speeds
@@ -24,13 +25,13 @@ from ..errors import bad_value
 from ..solvers.load_models import get_load_model
 from ..trains import load_train
 from ..units import KMH_PER_MS
-from .damping_curve import _beam
+from .damping_curve import KINDS, _beam
 from .runner import data_digest, run_tasks, task_key
 
 __all__ = ["span_sweep", "write_span_rows"]
 
 #: bumped whenever `_span_task` changes what a row holds (part of every checkpoint key)
-ROW_SCHEMA = "span-sweep/2"
+ROW_SCHEMA = "span-sweep/3"
 
 
 def span_sweep(
@@ -40,6 +41,9 @@ def span_sweep(
     speeds: Sequence[float] | None = None,
     bridge_type: str = "prestressed-concrete",
     mass_per_length: float = 15_000.0,
+    *,
+    kind: str = "simply-supported",
+    n_spans: int = 3,
     **run_kwargs,
 ) -> list[dict[str, Any]]:
     """ERRI-style span sweep: one bridge per span (f1 at the geometric mean of the EN limits).
@@ -48,7 +52,15 @@ def span_sweep(
     band, and the reduction of each TBI model against MF.  `run_kwargs` go to `run_tasks`
     (executor, workers, checkpoint, progress); a checkpoint key is the digest of every input
     of the row (`runner.task_key`), so a resumed run with other options recomputes.
+    `kind` and `n_spans` as in `damping_curve.bridge_family` (equal spans: the same f1).
     """
+    if kind not in KINDS:
+        raise bad_value("kind", kind, f"use one of {', '.join(KINDS)}")
+    n = (
+        1
+        if kind == "simply-supported"
+        else check_int(n_spans, "n_spans", 1, 100, "give a whole number of spans, 1 ... 100")
+    )
     mass_per_length = positive("mass", mass_per_length, "kg/m")
     bridges = []
     for L in spans:
@@ -57,7 +69,9 @@ def span_sweep(
         EI = mass_per_length * (2 * math.pi * f1 * L**2 / math.pi**2) ** 2
         bridges.append(
             {
-                "name": f"SS L={L:g}",
+                "name": f"{KINDS[kind]}{n if n > 1 else ''} L={L:g}",
+                "kind": kind,
+                "n_spans": n,
                 "span_m": float(L),
                 "EI_Nm2": EI,
                 "mass_kg_per_m": mass_per_length,
@@ -90,7 +104,14 @@ def _span_task(task: dict[str, Any]) -> dict[str, Any]:
     r = sweep(
         _beam(b), task["train"], np.asarray(task["speeds"]), models=tuple(task["models"]), workers=1
     )
-    row = {"key": task["key"], "span_m": b["span_m"], "f1_hz": b["f1_hz"], "train": task["train"]}
+    row = {
+        "key": task["key"],
+        "kind": b.get("kind", "simply-supported"),
+        "n_spans": int(b.get("n_spans", 1)),
+        "span_m": b["span_m"],
+        "f1_hz": b["f1_hz"],
+        "train": task["train"],
+    }
     for m in r.models:
         row[f"{m}_peak_acc_ms2"] = r.peak(m)
         row[f"{m}_peak_disp_m"] = r.peak(m, "displacement")

@@ -165,8 +165,10 @@ def test_contact_loss_is_a_row_field(tmp_path):
     assert r_heavy["contact_loss_events"] == []
     res.write(tmp_path / "c.csv")
     header = (tmp_path / "c.csv").read_text().splitlines()[0].split(",")
-    assert header[:-2] == [f for f in FIELDS if f not in ("contact_loss", "min_contact_ratio")]
-    assert header[-2:] == ["contact_loss", "min_contact_ratio"]
+    # columns are only ever appended: contact loss (issue 5), then kind and n_spans (issue 12)
+    later = ("contact_loss", "min_contact_ratio", "kind", "n_spans")
+    assert header[:-4] == [f for f in FIELDS if f not in later]
+    assert header[-4:] == list(later)
 
 
 def test_mf_and_bad_inputs_are_refused_before_any_work(tmp_path):
@@ -238,3 +240,52 @@ def test_checkpoint_keys_cover_every_input(monkeypatch, tmp_path):
     for kw in [{"bridge_type": "steel"}, {"models": ("MF",)}, {"mass_per_length": 1e4}]:
         assert _keys(monkeypatch, span_sweep, [10.0], speeds=V, **kw) != s1, kw
     assert _keys(monkeypatch, span_sweep, [10.0], speeds=v2) != s1
+
+
+@pytest.mark.parametrize("kind", ["continuous", "series"])
+def test_multi_span_families_keep_the_span_frequency(kind):
+    """n equal pinned spans (continuous) and n identical decks (series) have the single span's
+    first frequency (the first mode: every span's sine; closed form (pi/L)^2 sqrt(EI/m)/2pi):
+    the built bridge's f1 equals the family's f1 to 1e-8, and its modes are the n modes of
+    the first band below 30 Hz (n_spans = 3)."""
+    from modal_tbi.studies.damping_curve import _beam
+
+    fam = bridge_family([12.0, 20.0], 1, (15e3,), kind=kind, n_spans=3)
+    assert [b["kind"] for b in fam] == [kind] * 2 and all(b["n_spans"] == 3 for b in fam)
+    for spec in fam:
+        br = _beam(spec)
+        assert br.span == pytest.approx(3 * spec["span_m"])
+        assert br.modes(n_modes=1).f[0] == pytest.approx(spec["f1_hz"], rel=1e-8)
+    with pytest.raises(InvalidModelError, match="kind"):
+        bridge_family([12.0], kind="portal")
+
+
+def test_one_deck_series_family_is_the_simply_supported_one():
+    """Limit: a series of one deck gives the simply supported rows (same dzeta, same peaks)."""
+    ss = bridge_family([12.0], 1, (15e3,))
+    one = bridge_family([12.0], 1, (15e3,), kind="series", n_spans=1)
+    a = damping_curve(ss, speeds=V, executor="serial", progress=False, refine=False).rows[0]
+    b = damping_curve(one, speeds=V, executor="serial", progress=False, refine=False).rows[0]
+    assert b["kind"] == "series" and b["n_spans"] == 1
+    for key in ("delta_zeta_percent", "peak_mf_ms2", "peak_tbi_ms2", "critical_speed_kmh"):
+        assert b[key] == pytest.approx(a[key], rel=1e-9), key
+
+
+def test_multi_span_curve_and_span_sweep_cli(capsys, tmp_path):
+    """damping-curve and span-sweep take --kind / --n-spans: rows for a 2-span continuous
+    family and a 2-deck series."""
+    rc = main(
+        ["damping-curve", "--spans", "12", "--frequencies", "1", "--masses", "15000",
+         "--speeds", "150:350:10", "--workers", "1", "--kind", "continuous", "--n-spans", "2",
+         "--no-refine", "--json", "--quiet"]
+    )  # fmt: skip
+    assert rc == 0
+    row = json.loads(capsys.readouterr().out)["rows"][0]
+    assert row["kind"] == "continuous" and row["n_spans"] == 2 and row["bridge"].startswith("CB2")
+    rc = main(
+        ["span-sweep", "--spans", "12", "--speeds", "150:350:10", "--workers", "1",
+         "--kind", "series", "--n-spans", "2", "--json", "--quiet"]
+    )  # fmt: skip
+    assert rc == 0
+    row = json.loads(capsys.readouterr().out)["rows"][0]
+    assert row["kind"] == "series" and row["n_spans"] == 2 and row["MF_peak_acc_ms2"] > 0
