@@ -12,9 +12,10 @@ against (same numbers to rounding):
   at the samples of `peaks._dense_samples`, without materialising the samples' modal states.
   Along the uniform samples of one interval the exponentials are advanced by one complex
   multiplication per sample (``e^{s (tau + dh)} = e^{s tau} e^{s dh}``; relative rounding
-  ~n eps after n samples, 1e-13 for the longest tails) instead of one ``exp`` per sample;
-  growing particular terms (``Re mu > 0``, the hyperbolic terms of spring-supported modes)
-  are evaluated directly, with the same clip of the exponent as `ModalSolution.evaluate`.
+  ~n eps after n samples, 1e-13 for the longest tails) instead of one ``exp`` per sample,
+  growing particular terms too (``Re mu > 0``, the hyperbolic terms of spring-supported and
+  continuous modes) unless the interval's end would pass the clip of the exponent of
+  `ModalSolution.evaluate`: those are evaluated directly, clipped the same way.
 
 ``numba`` is an optional extra (``pip install modal-tbi[fast]``): without it `AVAILABLE` is
 False and the numpy paths run.
@@ -25,6 +26,7 @@ from __future__ import annotations
 import cmath
 import functools
 import importlib.util
+import math
 from typing import Any
 
 import numpy as np
@@ -73,7 +75,17 @@ def _activate(module_globals: dict) -> None:
     for name in module_globals.get("_LAZY_KERNELS", ()):
         f = module_globals[name]
         if not isinstance(f, numba.core.registry.CPUDispatcher):
-            module_globals[name] = numba.njit(cache=True, nogil=True)(f.py_func)
+            flags = getattr(f.py_func, "_fastmath", False)
+            module_globals[name] = numba.njit(cache=True, nogil=True, fastmath=flags)(f.py_func)
+
+
+def vector_jit(fn):
+    """`jit` allowing the compiler to reassociate sums and contract multiply-adds
+    (``fastmath={"reassoc", "contract"}``: NaN and infinity semantics kept), so that the sums
+    over the terms of a sample vectorise; the results differ from the numpy reference in
+    the summation order only."""
+    fn._fastmath = {"reassoc", "contract"}
+    return jit(fn)
 
 
 #: the compiled kernels are the default where numba is installed; False makes the numpy
@@ -100,71 +112,90 @@ def _ipow(z, p):  # pragma: no cover - compiled
     return r
 
 
-# long function: one loop nest over intervals, samples, modes and terms, compiled as one
-@jit
+# long function: one loop nest over intervals, samples and terms, compiled as one
+@vector_jit
 def dense_abs(iv_s, ie_s, n_pts, dh, A, B, s0, mu, active, phi_obs, orders):  # pragma: no cover
     """|sum_m phi_obs[o, m] q_m^(p)| at n_pts[b] samples tau = 0, dh[b], ... of each interval
     b = (speed iv_s[b], interval ie_s[b]): array (n_orders, sum n_pts, n_obs), the samples
     of interval b consecutive.  ``A`` (n_ev, n_v, n_m), ``B`` (n_ev, n_v, n_m, n_k), ``s0``
     (n_m,), ``mu`` (n_v, n_m, n_k) as in `ModalSolution`; ``active`` (n_ev, n_k) the
-    particular terms that can be non-zero in each interval (its occupied segments)."""
+    particular terms that can be non-zero in each interval (its occupied segments).
+
+    Per interval and order the homogeneous and the occupied particular terms of every mode
+    are gathered into one list (real and imaginary parts of amplitude times exponent^p and
+    of its step factor, its weights phi_obs at the output points: contiguous arrays, so the
+    loops over the terms vectorise); a sample costs one complex multiplication and n_obs
+    multiply-adds per listed term.  A growing term whose interval end would pass the clip
+    of `evaluate` goes to a second list evaluated directly, clipped (the recurrence would
+    overflow)."""
     n_m = s0.size
     n_k = mu.shape[2]
     n_o = orders.size
     n_obs = phi_obs.shape[0]
     out = np.empty((n_o, n_pts.sum(), n_obs))
-    sp = np.empty((n_m, n_o), dtype=np.complex128)
-    for m in range(n_m):
-        for j in range(n_o):
-            sp[m, j] = _ipow(s0[m], orders[j])
-    mpw = np.empty((n_m, n_k, n_o), dtype=np.complex128)
-    cur_h = np.empty(n_m, dtype=np.complex128)
-    fac_h = np.empty(n_m, dtype=np.complex128)
-    cur_b = np.empty((n_m, n_k), dtype=np.complex128)
-    fac_b = np.empty((n_m, n_k), dtype=np.complex128)
-    direct = np.empty((n_m, n_k), dtype=np.bool_)
-    val = np.empty((n_o, n_m))
-    row = 0
+    n_max = n_m * (1 + n_k)
+    cr = np.empty(n_max)
+    ci = np.empty(n_max)
+    fr = np.empty(n_max)
+    fi = np.empty(n_max)
+    wgt = np.empty((n_obs, n_max))
+    d_amp = np.empty(n_max, dtype=np.complex128)
+    d_rate = np.empty(n_max, dtype=np.complex128)
+    d_wgt = np.empty((n_obs, n_max))
+    row0 = 0
     for b in range(iv_s.size):
         iv = iv_s[b]
         ie = ie_s[b]
         h = dh[b]
-        for m in range(n_m):
-            cur_h[m] = A[ie, iv, m]
-            fac_h[m] = cmath.exp(s0[m] * h)
-            for k in range(n_k):
-                cur_b[m, k] = B[ie, iv, m, k]
-                fac_b[m, k] = cmath.exp(mu[iv, m, k] * h)
-                # a growing term is advanced by the same recurrence unless the interval's end
-                # would pass the clip of `evaluate` (then each sample directly, clipped)
-                direct[m, k] = mu[iv, m, k].real * h * (n_pts[b] - 1) > _EXP_CLIP
-                for j in range(n_o):
-                    mpw[m, k, j] = _ipow(mu[iv, m, k], orders[j])
-        for i in range(n_pts[b]):
-            tau = i * h
+        for j in range(n_o):
+            p = orders[j]
+            n = 0
+            nd = 0
             for m in range(n_m):
-                for j in range(n_o):
-                    val[j, m] = (cur_h[m] * sp[m, j]).real
-                cur_h[m] *= fac_h[m]
+                c = A[ie, iv, m] * _ipow(s0[m], p)
+                f = cmath.exp(s0[m] * h)
+                cr[n], ci[n], fr[n], fi[n] = c.real, c.imag, f.real, f.imag
+                for o in range(n_obs):
+                    wgt[o, n] = phi_obs[o, m]
+                n += 1
                 for k in range(n_k):
                     if not active[ie, k]:
                         continue
                     z = mu[iv, m, k]
-                    if direct[m, k]:  # growing past the clip: direct, clipped as in `evaluate`
-                        e = cmath.exp(complex(min(z.real * tau, _EXP_CLIP), z.imag * tau))
-                        be = B[ie, iv, m, k] * e
+                    c = B[ie, iv, m, k] * _ipow(z, p)
+                    if z.real * h * (n_pts[b] - 1) > _EXP_CLIP:
+                        d_amp[nd] = c
+                        d_rate[nd] = z
+                        for o in range(n_obs):
+                            d_wgt[o, nd] = phi_obs[o, m]
+                        nd += 1
                     else:
-                        be = cur_b[m, k]
-                        cur_b[m, k] *= fac_b[m, k]
-                    for j in range(n_o):
-                        val[j, m] += (be * mpw[m, k, j]).real
-            for j in range(n_o):
+                        if z.imag == 0.0:  # a real exponent (hyperbolic terms): a real exp
+                            fr[n], fi[n] = math.exp(z.real * h), 0.0
+                        else:
+                            f = cmath.exp(z * h)
+                            fr[n], fi[n] = f.real, f.imag
+                        cr[n], ci[n] = c.real, c.imag
+                        for o in range(n_obs):
+                            wgt[o, n] = phi_obs[o, m]
+                        n += 1
+            for i in range(n_pts[b]):
                 for o in range(n_obs):
-                    s = 0.0
-                    for m in range(n_m):
-                        s += val[j, m] * phi_obs[o, m]
-                    out[j, row, o] = abs(s)
-            row += 1
+                    acc = 0.0
+                    for t in range(n):
+                        acc += cr[t] * wgt[o, t]
+                    if nd:
+                        tau = i * h
+                        for t in range(nd):
+                            z = d_rate[t]
+                            e = cmath.exp(complex(min(z.real * tau, _EXP_CLIP), z.imag * tau))
+                            acc += (d_amp[t] * e).real * d_wgt[o, t]
+                    out[j, row0 + i, o] = abs(acc)
+                for t in range(n):
+                    r = cr[t]
+                    cr[t] = r * fr[t] - ci[t] * fi[t]
+                    ci[t] = r * fi[t] + ci[t] * fr[t]
+        row0 += n_pts[b]
     return out
 
 
@@ -201,7 +232,10 @@ def evaluate(iv, ie, tau, A, B, s0, mu, active, orders):  # pragma: no cover - c
                 x = mu[v_, m, k] * t
                 if x.real > _EXP_CLIP:
                     x = complex(_EXP_CLIP, x.imag)
-                be = B[e_, v_, m, k] * cmath.exp(x)
+                if x.imag == 0.0:  # a real exponent (hyperbolic terms): a real exp
+                    be = B[e_, v_, m, k] * math.exp(x.real)
+                else:
+                    be = B[e_, v_, m, k] * cmath.exp(x)
                 for j in range(n_o):
                     out[j, r, m] += (be * mpw[v_, m, k, j]).real
     return out

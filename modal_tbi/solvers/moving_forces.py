@@ -15,7 +15,10 @@ when the term starts (axle enters the segment) or stops (axle leaves it).  Becau
 sequence (axle j reaching node x_b at train position ``a_j + x_b``) is the same at every speed,
 one pass over the events, vectorised over speeds and modes, accumulates the amplitudes:
 between two events the modal response is an exact finite sum of exponentials with known
-coefficients, evaluable at *any* time.  There is no time step and no discretisation error:
+coefficients, evaluable at *any* time.  Terms of different segments with the same exponent
+for every mode (a uniform continuous beam: the same beta on every span; identical decks of a
+series) are summed into one after the particular amplitudes are formed, so the evaluation
+costs three terms per distinct section rather than per segment.  There is no time step and no discretisation error:
 accelerations are the closed-form second derivatives (never differenced displacements).
 
 Peaks over time are found on this exact solution by `modal_tbi.solvers.peaks`.
@@ -57,7 +60,10 @@ class ModalSolution:
     mu : (n_v, n_m, n_k) complex [1/s]   particular exponents lam v
     A : (n_ev, n_v, n_m) complex [m]
     B : (n_ev, n_v, n_m, n_k) complex [m]
-    term_seg : (n_k,) int   segment of each particular term
+    term_seg : (n_k, n_seg) bool   the segments whose terms particular term k sums
+    force_jump : (n_ev,) bool or None   the modal forces jump at event e (an axle reaching a
+        node where some shape is discontinuous: a deck end with phi != 0, the joint of two
+        spring-supported decks), so the accelerations jump there; None: assume they may
     """
 
     speeds: FloatArray
@@ -68,6 +74,7 @@ class ModalSolution:
     B: ComplexArray
     term_seg: NDArray[np.int_]
     compiled: bool | None = None  # evaluate with the compiled kernel (None: where available)
+    force_jump: NDArray[np.bool_] | None = None
 
     def select_modes(self, mask: NDArray[np.bool_]) -> ModalSolution:
         """The solution restricted to the modes in `mask`."""
@@ -80,6 +87,7 @@ class ModalSolution:
             B=self.B[:, :, mask],
             term_seg=self.term_seg,
             compiled=self.compiled,
+            force_jump=self.force_jump,
         )
 
     def event_times(self) -> FloatArray:
@@ -89,7 +97,8 @@ class ModalSolution:
     def __post_init__(self) -> None:
         object.__setattr__(self, "_has_growth", bool(np.any(self.mu.real != 0)))
         # occupancy pattern of every interval: which particular terms can be non-zero
-        active = self.events.occupied[:, self.term_seg]  # (n_ev, n_k)
+        members = np.asarray(self.term_seg, dtype=np.int64)  # (n_k, n_seg)
+        active = (self.events.occupied.astype(np.int64) @ members.T) > 0  # (n_ev, n_k)
         object.__setattr__(self, "_active", np.ascontiguousarray(active))
         # contiguous copies for the compiled kernels (made once, not per call)
         for name in ("A", "B", "mu"):
@@ -136,7 +145,7 @@ class ModalSolution:
         # particular terms: only those of occupied segments (the others are exactly zero)
         pat = self._pattern_of[ie]  # type: ignore[attr-defined]
         patterns = self._patterns  # type: ignore[attr-defined]
-        single = patterns.shape[0] == 1 or np.unique(self.term_seg).size == 1
+        single = patterns.shape[0] == 1
         groups = (
             [(None, slice(None))]
             if single
@@ -285,25 +294,19 @@ def _particular(ev: Events, terms: _Terms, a: FloatArray, P: FloatArray) -> Comp
     return Y
 
 
-def _event_amplitudes(
-    ev: Events,
-    terms: _Terms,
-    a: FloatArray,
-    P: FloatArray,
-    v: FloatArray,
-    s: ComplexArray,
-    mu: ComplexArray,
-    CH: ComplexArray,
-) -> tuple[ComplexArray, ComplexArray]:
-    """Amplitudes A (n_ev, n_v, n_m) and B (n_ev, n_v, n_m, n_k) over all events at once.
+def _term_groups(terms: _Terms) -> tuple[NDArray[np.int_], NDArray[np.int_]]:
+    """Group of every term (terms with the same exponent for every mode share one) and the
+    first term of each group: (n_k,), (n_g,)."""
+    _, first, group = np.unique(terms.lam.T, axis=0, return_index=True, return_inverse=True)
+    order = np.argsort(first)  # groups in the order of their first term
+    rank = np.empty_like(order)
+    rank[order] = np.arange(order.size)
+    return rank[group.ravel()], first[order]
 
-    The homogeneous amplitude is carried from event to event (phase and decay) and, when
-    axle j enters (leaves) a segment, absorbs minus (plus) the particular state of its terms
-    there (`_jumps`, `_accumulate`); B is the particular amplitude of the axles on the span
-    (`_particular`) times CH.
-    """
-    A = _accumulate(_jumps(ev, terms, P, s, mu, CH), ev.pos, v, s)
-    return A, CH[None] * _particular(ev, terms, a, P)[:, None]
+
+def n_particular_terms(modes: ModeShapes) -> int:
+    """Number of particular terms of the solution (`solve_modal`, after merging)."""
+    return int(_term_groups(_active_terms(modes))[1].size)
 
 
 def solve_modal(
@@ -343,8 +346,45 @@ def solve_modal(
     CH = terms.C[None] * H / modes.modal_mass[None, :, None]  # (n_v, n_m, n_k)
     ev = build_events(axle_positions, modes.nodes)
     a = np.asarray(axle_positions, dtype=float)
-    A, Bs = _event_amplitudes(ev, terms, a, P, v, s, mu, CH)
-    return ModalSolution(speeds=v, events=ev, s=s, mu=mu, A=A, B=Bs, term_seg=terms.seg)
+    A = _accumulate(_jumps(ev, terms, P, s, mu, CH), ev.pos, v, s)
+    # particular amplitudes: C Y per term, summed over the terms of one exponent, times H
+    group, first = _term_groups(terms)
+    CY = terms.C[None] * _particular(ev, terms, a, P)  # (n_ev, n_m, n_k)
+    CYg = np.zeros(CY.shape[:2] + (first.size,), dtype=complex)
+    np.add.at(CYg, (slice(None), slice(None), group), CY)
+    Hg = H[:, :, first] / modes.modal_mass[None, :, None]  # (n_v, n_m, n_g)
+    members = np.zeros((first.size, modes.nodes.size - 1), dtype=bool)
+    members[group, terms.seg] = True
+    return ModalSolution(
+        speeds=v,
+        events=ev,
+        s=s,
+        mu=mu[:, :, first],
+        A=A,
+        B=Hg[None] * CYg[:, None],
+        term_seg=members,
+        force_jump=_node_jumps(terms, modes.nodes.size)[_event_nodes(ev)],
+    )
+
+
+def _event_nodes(ev: Events) -> NDArray[np.int_]:
+    """Node reached at every event (an axle entering segment b reaches node b; leaving the
+    last segment, the end node)."""
+    n_seg = ev.occupied.shape[1]
+    return np.where(ev.seg_in >= 0, ev.seg_in, n_seg)
+
+
+def _node_jumps(terms: _Terms, n_nodes: int) -> NDArray[np.bool_]:
+    """(n_nodes,) whether some shape is discontinuous at the node (phi = 0 off the deck): its
+    values just left and right of the node from the exponential terms, compared to 1e-9 of
+    the largest."""
+    n_m = terms.lam.shape[0]
+    left = np.zeros((n_m, n_nodes))
+    right = np.zeros((n_m, n_nodes))
+    for sg, idx in enumerate(terms.of_seg):
+        right[:, sg] = (terms.C[:, idx] * terms.z_in[:, idx]).real.sum(-1)
+        left[:, sg + 1] = (terms.C[:, idx] * terms.z_out[:, idx]).real.sum(-1)
+    return np.any(np.abs(left - right) > 1e-9, axis=0)
 
 
 #: bytes per (event, speed, mode): A (complex 16), |A| (8), the bound sum (8) and the
@@ -370,7 +410,7 @@ def mf_resources(
     """
     n_ev = float(n_axles) * modes.nodes.size
     n_m = float(modes.n_modes)
-    n_k = float(_active_terms(modes).seg.size)
+    n_k = float(n_particular_terms(modes))
     cells = n_ev * float(n_speeds)
     memory = cells * (
         n_m * (_BYTES_PER_EVENT_MODE + _BYTES_PER_EVENT_TERM * n_k)

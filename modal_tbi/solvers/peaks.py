@@ -48,9 +48,60 @@ class PeakSearch:
 
 
 def _interval_bounds(
-    sol: ModalSolution, phi_obs: FloatArray, orders: tuple[int, ...], dur: FloatArray
+    sol: ModalSolution,
+    phi_obs: FloatArray,
+    orders: tuple[int, ...],
+    dur: FloatArray,
+    mid: dict[int, FloatArray] | None = None,
 ) -> dict[int, FloatArray]:
     """Upper bounds of |y^(p)| on every interval: p -> (n_v, n_ev, n_obs).
+
+    The smaller of the sum of the terms' moduli (`_modulus_bounds`) and, on a forced interval
+    [0, d] whose end is continuous in y^(p), the bound of a C2 function by its end values,
+    ``max(|y(0)|, |y(d)|) + d^2 / 8 max |y^(p+2)|`` (the linear interpolant plus its error
+    bound), with the exact start values of this and the next interval (no exponential: tau = 0)
+    and the modulus bound of y^(p+2); with the exact midpoint values `mid` (p -> (n_v,
+    n_ev - 1, n_obs), `_coarse_lower_bound`) on each half, ``max(|y(0)|, |y(d/2)|, |y(d)|) +
+    d^2 / 32 max |y^(p+2)|``.  The second is what prunes where the modes cancel at a
+    point (a continuous beam's span away from the load: the moduli add up to ten times the
+    response there).  y and y' are continuous at every event; y'' and higher only where the
+    modal forces do not jump (`ModalSolution.force_jump`).
+    """
+    wanted = tuple(sorted(set(orders) | {p + 2 for p in orders}))
+    crude = _modulus_bounds(sol, phi_obs, wanted, dur)
+    start = _start_values(sol, phi_obs, orders)
+    jump = np.ones(sol.events.pos.size, dtype=bool) if sol.force_jump is None else sol.force_jump
+    d2 = (dur[:, :-1] ** 2 / (8.0 if mid is None else 32.0))[:, :, None]  # (n_v, n_ev - 1, 1)
+    out = {}
+    for p in orders:
+        b = crude[p].copy()
+        ends = np.maximum(start[p][:, :-1], start[p][:, 1:])
+        if mid is not None:
+            ends = np.maximum(ends, mid[p])
+        tight = ends + d2 * crude[p + 2][:, :-1]
+        valid = np.ones(jump.size - 1, dtype=bool) if p <= 1 else ~jump[1:]
+        b[:, :-1] = np.where(valid[None, :, None], np.minimum(b[:, :-1], tight), b[:, :-1])
+        out[p] = b
+    return out
+
+
+def _start_values(
+    sol: ModalSolution, phi_obs: FloatArray, orders: tuple[int, ...]
+) -> dict[int, FloatArray]:
+    """|y^(p)| at the start of every interval (tau = 0): p -> (n_v, n_ev, n_obs)."""
+    s = sol.s[None]  # (1, n_v, n_m)
+    out = {}
+    for p in orders:
+        modal = (sol.A * s**p + (sol.B * (sol.mu[None] ** p)).sum(-1)).real  # (n_ev, n_v, n_m)
+        out[p] = np.abs(np.einsum("evm,om->veo", modal, phi_obs))
+    return out
+
+
+def _modulus_bounds(
+    sol: ModalSolution, phi_obs: FloatArray, orders: tuple[int, ...], dur: FloatArray
+) -> dict[int, FloatArray]:
+    """Upper bounds of |y^(p)| on every interval by the sum of the terms' moduli:
+    p -> (n_v, n_ev, n_obs).
 
     ``|Re(a e^{s tau})| <= |a|`` (decaying) and ``|e^{mu tau}| <= max(1, e^{Re(mu) dur})``.
     """
@@ -166,9 +217,9 @@ def _coarse_lower_bound(
 ) -> tuple[dict[int, FloatArray], FloatArray]:
     """Step 1a: one exact evaluation per interval (its midpoint) and a probe of the free vibration.
 
-    Returns the lower bound ``low`` of max |y^(p)| (p -> (n_v, n_obs)) and a score of every
+    Returns the lower bound ``low`` of max |y^(p)| (p -> (n_v, n_obs)), a score of every
     forced interval (n_v, n_ev - 1): its midpoint value relative to ``low``, over the orders
-    and output points.
+    and output points, and the midpoint values |y^(p)| (p -> (n_v, n_ev - 1, n_obs)).
     """
     n_v = sol.s.shape[0]
     n_ev = sol.events.pos.size
@@ -182,13 +233,15 @@ def _coarse_lower_bound(
     tau0 = np.concatenate([tau_m, np.tile(probe, n_v)])
     y0 = _abs_response(sol, phi_obs, iv0, ie0, tau0, orders)
     lower = {}
+    mids = {}
     score = np.zeros((n_v, n_ev - 1))
     for p in orders:
         lower[p] = np.zeros((n_v, n_obs))
         lower[p] = np.maximum(lower[p], _group_max(iv0, y0[p], n_v)[0])
         mid = y0[p][: iv_m.size].reshape(n_v, n_ev - 1, n_obs)
+        mids[p] = mid
         score = np.maximum(score, (mid / np.maximum(lower[p][:, None, :], 1e-300)).max(-1))
-    return lower, score
+    return lower, score, mids
 
 
 def _promising_intervals(
@@ -423,13 +476,14 @@ def _newton_polish(
     """
     pos = sol.events.pos
     vc = sol.speeds[civ]
-    y_start = np.einsum("nm,nm->n", sol.evaluate(civ, cie, tau, (p,))[0], phi_c)
-    sgn = np.sign(y_start)
-    bestv = np.abs(y_start)
+    # one evaluation per iterate gives its value (for the best met) and the two derivatives
+    # of the next step (the exponentials are shared by the three orders)
+    d0, d1, d2 = sol.evaluate(civ, cie, tau, (p, p + 1, p + 2))
+    y = np.einsum("nm,nm->n", d0, phi_c)
+    sgn = np.sign(y)
+    bestv = np.abs(y)
     bestt = t_c.copy()
-    for _ in range(newton_steps):
-        ie_c, tau_c = _locate(pos, t_c, vc)
-        d1, d2 = sol.evaluate(civ, ie_c, tau_c, (p + 1, p + 2))
+    for it in range(newton_steps):
         g1 = np.einsum("nm,nm->n", d1, phi_c) * sgn
         g2 = np.einsum("nm,nm->n", d2, phi_c) * sgn
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -437,7 +491,11 @@ def _newton_polish(
         step = np.clip(np.nan_to_num(step), -h, h)
         t_c = np.maximum(t_c + step, 0.0)
         ie_c, tau_c = _locate(pos, t_c, vc)
-        yv = np.abs(np.einsum("nm,nm->n", sol.evaluate(civ, ie_c, tau_c, (p,))[0], phi_c))
+        orders = (p,) if it == newton_steps - 1 else (p, p + 1, p + 2)
+        d0, *rest = sol.evaluate(civ, ie_c, tau_c, orders)
+        if rest:
+            d1, d2 = rest
+        yv = np.abs(np.einsum("nm,nm->n", d0, phi_c))
         better = yv > bestv
         bestv = np.where(better, yv, bestv)
         bestt = np.where(better, t_c, bestt)
@@ -606,9 +664,9 @@ def peaks(
         zero = np.zeros((sol.s.shape[0], phi_obs.shape[0]))
         return {p: PeakSearch(value=zero, time=zero.copy()) for p in orders}
     grid = _grid(sol, samples_per_period)
-    bounds = _interval_bounds(sol, phi_obs, orders, grid.dur)  # p -> (n_v, n_ev, n_obs)
     # 1. lower bound: midpoints and free-vibration probe, then the most promising intervals
-    lower, score = _coarse_lower_bound(sol, phi_obs, orders, grid)
+    lower, score, mids = _coarse_lower_bound(sol, phi_obs, orders, grid)
+    bounds = _interval_bounds(sol, phi_obs, orders, grid.dur, mids)  # p -> (n_v, n_ev, n_obs)
     done = _promising_intervals(score, bounds, lower, orders)
     use = _compiled.default() if compiled is None else bool(compiled)
     first = _sample(sol, phi_obs, orders, grid, *np.nonzero(done), compiled=use)

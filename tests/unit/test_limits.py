@@ -144,24 +144,30 @@ def test_speed_text_of_too_many_values_refused():
 
 
 def test_fine_speed_step_sweep_refused_before_work():
-    """0.003 km/h over 100-400 km/h on orrvik under ICE 2: ~30 GiB of amplitudes, solved in
-    chunks of speeds (`analysis.solve.MF_CHUNK_BYTES`), so the work (2.7e9 evaluations) is
-    what refuses it."""
-    v = parse_speeds("100:400:0.003")
+    """0.0003 km/h over 100-400 km/h on orrvik under ICE 2: ~100 GiB of amplitudes, solved in
+    chunks of speeds (`analysis.solve.MF_CHUNK_BYTES`), so the work (1.9e10 evaluations) is
+    what refuses it (0.003 km/h, 1.9e9 evaluations since the terms of one exponent are
+    merged, now runs: about a minute)."""
+    v = parse_speeds("100:400:0.0003")
     t0 = time.perf_counter()
     with pytest.raises(mt.InvalidModelError) as e:
         mt.sweep("orrvik", "ICE2", v)
     assert time.perf_counter() - t0 < 5.0
-    _one_line(e.value, "n_speeds=100001", "evaluations", "coarser speed step", ENV_EVALUATIONS)
+    _one_line(e.value, "n_speeds=1000001", "evaluations", "coarser speed step", ENV_EVALUATIONS)
     with pytest.raises(mt.InvalidModelError, match="n_speeds=1000000"):
         mt.sweep("erri-d214-10m", "ICE2", np.linspace(40, 100, 10**6))
 
 
-def test_mf_speeds_are_chunked_to_a_memory_bound():
+def test_mf_speeds_are_chunked_to_a_memory_bound(monkeypatch):
     """A long viaduct's amplitudes (n_ev x n_v x n_m x n_k) are solved a chunk of speeds at a
-    time: each chunk's estimate stays below MF_CHUNK_BYTES and the chunks cover the speeds
-    once, in order; one span at 281 speeds is one chunk."""
-    from modal_tbi.analysis.solve import MF_CHUNK_BYTES, mf_speed_chunks
+    time: each chunk's estimate stays below MF_CHUNK_BYTES (here lowered to 16 MiB: the
+    10-span viaduct needs ~60 MiB at 281 speeds) and the chunks cover the speeds once, in
+    order; one span at 281 speeds is one chunk."""
+    from modal_tbi.analysis import solve as solve_mod
+    from modal_tbi.analysis.solve import mf_speed_chunks
+
+    monkeypatch.setattr(solve_mod, "MF_CHUNK_BYTES", 16 * 2**20)
+    MF_CHUNK_BYTES = solve_mod.MF_CHUNK_BYTES
 
     long = mt.ContinuousBeam([20.0] * 10, 5e10, 1.8e4, 0.01)
     s = setup(long, None, 30.0, 0.0, None, False)

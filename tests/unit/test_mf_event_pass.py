@@ -43,7 +43,9 @@ def _inputs(bridge, train, speeds, n_modes=None):
 )
 def test_vectorised_event_pass_equals_the_loop(bridge, train, n_modes):
     args = _inputs(bridge, train, [30.0, 55.5, 97.2], n_modes)
-    A, B = mfm._event_amplitudes(*args)
+    ev, terms, a, P, v, s, mu, CH = args
+    A = mfm._accumulate(mfm._jumps(ev, terms, P, s, mu, CH), ev.pos, v, s)
+    B = CH[None] * mfm._particular(ev, terms, a, P)[:, None]  # per term, before merging
     A0, B0 = event_amplitudes(*args)
     assert np.max(np.abs(A - A0)) <= 1e-10 * np.max(np.abs(A0))
     assert np.max(np.abs(B - B0)) <= 1e-10 * np.max(np.abs(B0))
@@ -56,3 +58,72 @@ def test_many_accumulation_blocks_are_exercised():
     ev, terms, a, P, v, s, mu, CH = _inputs("erri-d214-10m", "ICE2-24", [30.0], 12)
     decay = float(np.max(-s.real)) * (ev.pos[-1] - ev.pos[0]) / 30.0
     assert decay > 20 * mfm._BLOCK_DECAY
+
+
+@pytest.mark.parametrize("bridge", ["sbd-three-span", "ava", "series-3x10m"])
+def test_merged_terms_give_the_per_term_response(bridge):
+    """Terms of one exponent summed over segments (`solve_modal`) give the response of the
+    terms kept apart (the per-segment amplitudes summed at evaluation): to rounding, at
+    samples spread over the passage; and fewer terms (three per distinct section)."""
+    ev, terms, a, P, v, s, mu, CH = _inputs(bridge, "HSLM-A1", [30.0, 55.5, 97.2])
+    ms = mt.analysis.setup(bridge, None, None, 0.0, None, False).modes
+    tr = mt.load_train("HSLM-A1")
+    sol = mfm.solve_modal(ms, tr.axle_positions, tr.axle_loads, v, ms.damping_ratio)
+    assert sol.B.shape[-1] < terms.lam.shape[1]
+    A = mfm._accumulate(mfm._jumps(ev, terms, P, s, mu, CH), ev.pos, v, s)
+    B = CH[None] * mfm._particular(ev, terms, a, P)[:, None]  # (n_ev, n_v, n_m, n_k)
+    rng = np.random.default_rng(3)
+    ie = rng.integers(0, ev.pos.size - 1, 400)
+    iv = rng.integers(0, v.size, 400)
+    tau = rng.uniform(0, 1, 400) * np.diff(ev.pos)[ie] / v[iv]
+    for p in (0, 2):
+        ref = (A[ie, iv] * s[iv] ** p * np.exp(s[iv] * tau[:, None])).real
+        active = ev.occupied[ie][:, terms.seg]  # (N, n_k)
+        z = mu[iv] * tau[:, None, None]
+        part = np.where(active[:, None, :], B[ie, iv] * mu[iv] ** p * np.exp(z), 0.0)
+        ref = ref + part.real.sum(-1)
+        got = sol.evaluate(iv, ie, tau, (p,), compiled=False)[0]
+        assert np.max(np.abs(got - ref)) <= 1e-9 * np.max(np.abs(ref))
+
+
+def _two_portal_frames():
+    ava = mt.load_bridge("ava")
+    return mt.SpanSeries([ava, ava], name="two-ava")
+
+
+@pytest.mark.parametrize("bridge", ["sbd-three-span", "ava", "ava-fe", "two-ava"])
+def test_interval_bounds_hold_and_prune(bridge):
+    """The interval bounds of the peak search (`peaks._interval_bounds`: moduli, and the end
+    values + d^2/32 max |y''| where y^(p) is continuous) are at least the response's maximum
+    on every forced interval (checked on 40 samples per interval, the exact solution), for
+    displacement and acceleration, on a continuous deck, a portal frame (phi(0) != 0: the
+    accelerations jump when an axle enters), its FE table and two portal frames in a row (a
+    jump at the joint); and on the continuous deck they prune: the median bound is within 3x
+    the interval's maximum at the side spans (the moduli alone: 11x there)."""
+    import importlib
+
+    pk = importlib.import_module("modal_tbi.solvers.peaks")  # the module, not the function
+
+    br = _two_portal_frames() if bridge == "two-ava" else mt.load_bridge(bridge)
+    ms = br.modes()
+    tr = mt.load_train("HSLM-A1")
+    v = np.array([180.0, 250.0]) / 3.6
+    sol = mfm.solve_modal(ms, tr.axle_positions, tr.axle_loads, v, ms.damping_ratio)
+    sp = getattr(br, "support_positions", np.array([0.0, br.span]))
+    phi = np.ascontiguousarray(ms.phi(sp[:-1] + 0.5 * np.diff(sp)).T)
+    grid = pk._grid(sol, 8.0)
+    _, _, mids = pk._coarse_lower_bound(sol, phi, (0, 2), grid)
+    bounds = pk._interval_bounds(sol, phi, (0, 2), grid.dur, mids)
+    n_ev = sol.events.pos.size
+    u = np.linspace(0.0, 1.0, 40)
+    for iv in range(v.size):
+        ie = np.repeat(np.arange(n_ev - 1), u.size)
+        tau = np.tile(u, n_ev - 1) * grid.dur[iv, ie]
+        vals = sol.evaluate(np.full(ie.size, iv), ie, tau, (0, 2), compiled=False)
+        for p, q in zip((0, 2), vals, strict=True):
+            y = np.abs(q @ phi.T).reshape(n_ev - 1, u.size, -1).max(axis=1)
+            b = bounds[p][iv, :-1]
+            assert np.all(b >= y * (1 - 1e-9) - 1e-15 * y.max()), (bridge, p, iv)
+            if bridge == "sbd-three-span" and p == 0:
+                side = y[:, [0, 2]] > 1e-3 * y.max()
+                assert np.median((b[:, [0, 2]] / np.maximum(y[:, [0, 2]], 1e-300))[side]) < 3

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 from ... import _limits
 from ...errors import SolverError
 from ...modes import ModeShapes
-from ..moving_forces import _active_terms, mf_resources, solve_modal
+from ..moving_forces import mf_resources, n_particular_terms, solve_modal
 from ..peaks import PeakResult
 from . import _compiled
 from ._tracking import ContactTracker, HistoryRecorder, PeakTracker, free_vibration_tail
@@ -179,7 +179,7 @@ def fixed_step_resources(
     n_ax = float(a.size)
     n_on = float(np.max(np.searchsorted(a, a + pb.L, side="right") - np.arange(a.size)))
     n_rows = n_ax * (pb.L / ds + 1.0)
-    n_k = float(_active_terms(ms).seg.size)
+    n_k = float(n_particular_terms(ms))
     plan = float(n_steps) * n_ax * _BYTES_PER_STEP_AXLE + n_rows * (
         _BYTES_PER_ROW + _BYTES_PER_ROW_MODE * n_m
     )
