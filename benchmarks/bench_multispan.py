@@ -113,14 +113,14 @@ def main() -> None:
         target=10.0,
     )
     rows = []
-    for n in (1, 3) if a.tiny else (1, 3, 10):
+    for n in (1, 3) if a.tiny else (1, 3, 10, 30):
         b = one_mode_per_span(n)
         c = case(f"band-{n}", lambda b=b: _sweep(b, "ICE2", v141, fmax=60.0, points=[5.0]), rounds)
         c.update(n_spans=n, t_per_mode_s=round(c["t_s"] / c["n_modes"], 5))
         rows.append(c)
-    fixed = one_mode_per_span(3 if a.tiny else 10)
+    fixed = one_mode_per_span(3 if a.tiny else 30)
     by_count = []
-    for m in (1, 3) if a.tiny else (1, 3, 10):
+    for m in (1, 3) if a.tiny else (1, 3, 10, 30):
         c = case(
             f"fixed-{m}", lambda m=m: _sweep(fixed, "ICE2", v141, n_modes=m, points=[5.0]), rounds
         )
