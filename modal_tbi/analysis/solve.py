@@ -35,6 +35,17 @@ def mf_speed_chunks(s: Setup, train: Train, n_speeds: int) -> list[slice]:
     return [slice(i, min(n_speeds, i + step)) for i in range(0, n_speeds, step)]
 
 
+def _contributing_modes(s: Setup):
+    """The modes that move some output point (the others add nothing to the MF response
+    there, e.g. modes with a node at every midspan), with their damping and shapes at the
+    points; all of them when every mode counts or a mode set cannot select."""
+    phi = s.phi_obs
+    keep = np.any(np.abs(phi) > 1e-12 * max(float(np.abs(phi).max(initial=0.0)), 1e-300), axis=0)
+    if keep.all() or not keep.any() or not hasattr(s.modes, "select"):
+        return s.modes, s.zeta, phi
+    return s.modes.select(keep), np.asarray(s.zeta)[keep], phi[:, keep]
+
+
 def coupled_problem(
     s: Setup, train: Train, lm: LoadModel, convective: bool, sim_wheel_mass: bool
 ) -> CoupledProblem:
@@ -61,13 +72,14 @@ def sweep_peaks(
     the step in train position set by `v_ref`, default the lowest speed; see
     `fixed_step_sweep`)."""
     if not lm.interaction:
+        modes, zeta, phi_obs = _contributing_modes(s)
         parts = []
         for sl in mf_speed_chunks(s, train, v.size):
-            sol = solve_modal(s.modes, train.axle_positions, train.axle_loads, v[sl], s.zeta)
+            sol = solve_modal(modes, train.axle_positions, train.axle_loads, v[sl], zeta)
             parts.append(
                 peaks(
                     sol,
-                    s.phi_obs,
+                    phi_obs,
                     samples_per_period=samples_per_period,
                     envelope=False if s.envelope is None else s.envelope,
                 )

@@ -541,6 +541,18 @@ class ModeSet:
             coeffs=self.coeffs[:n],
         )
 
+    def select(self, mask: ArrayLike) -> ModeSet:
+        """The modes where `mask` (n_modes,) is True."""
+        m = np.asarray(mask, dtype=bool)
+        return replace(
+            self,
+            omega=self.omega[m],
+            modal_mass=self.modal_mass[m],
+            damping_ratio=self.damping_ratio[m],
+            beta=self.beta[m],
+            coeffs=self.coeffs[m],
+        )
+
     def with_damping(self, damping_ratio: ArrayLike) -> ModeSet:
         """A copy with other modal damping ratios [-]: one value, or one per mode."""
         try:

@@ -6,6 +6,8 @@ against (same numbers to rounding):
 
 - `evaluate`: `ModalSolution.evaluate` at arbitrary samples (one complex ``exp`` per sample,
   mode and occupied term, no temporaries).
+- `interval_moduli`: the moduli sums and start values of `peaks._modulus_bounds` and
+  `peaks._start_values` in one pass, without temporaries.
 - `group_max`: `peaks._group_max` (per-speed maxima of samples and their first index) in one
   pass instead of a sort and two ``reduceat``.
 - `dense_abs`: |y^(p)| at the dense samples of `peaks._sample`, i.e. `peaks._abs_response`
@@ -239,6 +241,46 @@ def evaluate(iv, ie, tau, A, B, s0, mu, active, orders):  # pragma: no cover - c
                 for j in range(n_o):
                     out[j, r, m] += (be * mpw[v_, m, k, j]).real
     return out
+
+
+@jit
+def interval_moduli(A, B, s0, mu, dur, mod_orders, start_orders):  # pragma: no cover
+    """`peaks._modulus_bounds` and `peaks._start_values` before their projection on the output
+    points, in one pass: per (event interval e, speed v, mode m) the sum of the terms' moduli
+    times |exponent|^p (growing terms times their growth over the interval, ``dur`` (n_v,
+    n_ev), exponent clipped at `_EXP_CLIP`) for every p of `mod_orders`, and the modal
+    derivative Re(s^p A + sum_k mu_k^p B_k) at the interval's start for every p of
+    `start_orders`: arrays (n_mod, n_ev, n_v, n_m), (n_start, n_ev, n_v, n_m)."""
+    n_ev, n_v, n_m = A.shape
+    n_k = B.shape[3]
+    n_a, n_b = mod_orders.size, start_orders.size
+    mods = np.empty((n_a, n_ev, n_v, n_m))
+    starts = np.empty((n_b, n_ev, n_v, n_m))
+    for e in range(n_ev):
+        for v in range(n_v):
+            d = dur[v, e]
+            for m in range(n_m):
+                a = A[e, v, m]
+                aa = abs(a)
+                sm = abs(s0[m])
+                for j in range(n_a):
+                    mods[j, e, v, m] = aa * sm ** mod_orders[j]
+                for j in range(n_b):
+                    starts[j, e, v, m] = (a * _ipow(s0[m], start_orders[j])).real
+                for k in range(n_k):
+                    b = B[e, v, m, k]
+                    if b == 0:
+                        continue
+                    z = mu[v, m, k]
+                    ab = abs(b)
+                    if z.real > 0.0:
+                        ab *= math.exp(min(z.real * d, _EXP_CLIP))
+                    az = abs(z)
+                    for j in range(n_a):
+                        mods[j, e, v, m] += ab * az ** mod_orders[j]
+                    for j in range(n_b):
+                        starts[j, e, v, m] += (b * _ipow(z, start_orders[j])).real
+    return mods, starts
 
 
 @jit

@@ -68,8 +68,23 @@ def _interval_bounds(
     modal forces do not jump (`ModalSolution.force_jump`).
     """
     wanted = tuple(sorted(set(orders) | {p + 2 for p in orders}))
-    crude = _modulus_bounds(sol, phi_obs, wanted, dur)
-    start = _start_values(sol, phi_obs, orders)
+    use = _compiled.default() if sol.compiled is None else bool(sol.compiled)
+    if use:
+        mods, starts = _compiled.interval_moduli(
+            sol._cA,  # type: ignore[attr-defined]
+            sol._cB,  # type: ignore[attr-defined]
+            sol._cs0,  # type: ignore[attr-defined]
+            sol._cmu,  # type: ignore[attr-defined]
+            np.ascontiguousarray(dur),
+            np.asarray(wanted, dtype=np.int64),
+            np.asarray(orders, dtype=np.int64),
+        )
+        aphi = np.abs(phi_obs)
+        crude = {p: _project(mods[j], aphi) for j, p in enumerate(wanted)}
+        start = {p: np.abs(_project(starts[j], phi_obs)) for j, p in enumerate(orders)}
+    else:
+        crude = _modulus_bounds(sol, phi_obs, wanted, dur)
+        start = _start_values(sol, phi_obs, orders)
     jump = np.ones(sol.events.pos.size, dtype=bool) if sol.force_jump is None else sol.force_jump
     d2 = (dur[:, :-1] ** 2 / (8.0 if mid is None else 32.0))[:, :, None]  # (n_v, n_ev - 1, 1)
     out = {}
@@ -83,6 +98,11 @@ def _interval_bounds(
         b[:, :-1] = np.where(valid[None, :, None], np.minimum(b[:, :-1], tight), b[:, :-1])
         out[p] = b
     return out
+
+
+def _project(modal: FloatArray, phi: FloatArray) -> FloatArray:
+    """(n_ev, n_v, n_m) modal values at the output points phi (n_obs, n_m): (n_v, n_ev, n_obs)."""
+    return np.ascontiguousarray(np.matmul(modal, phi.T).transpose(1, 0, 2))
 
 
 def _start_values(

@@ -114,6 +114,14 @@ def test_interval_bounds_hold_and_prune(bridge):
     grid = pk._grid(sol, 8.0)
     _, _, mids = pk._coarse_lower_bound(sol, phi, (0, 2), grid)
     bounds = pk._interval_bounds(sol, phi, (0, 2), grid.dur, mids)
+    # the compiled one-pass kernel (`_compiled.interval_moduli`) is the numpy reference
+    if mt.solvers._compiled.default():
+        from dataclasses import replace
+
+        ref = pk._interval_bounds(replace(sol, compiled=False), phi, (0, 2), grid.dur, mids)
+        fast = pk._interval_bounds(replace(sol, compiled=True), phi, (0, 2), grid.dur, mids)
+        for p in (0, 2):
+            np.testing.assert_allclose(fast[p], ref[p], rtol=1e-12, atol=1e-300)
     n_ev = sol.events.pos.size
     u = np.linspace(0.0, 1.0, 40)
     for iv in range(v.size):
