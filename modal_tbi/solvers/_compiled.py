@@ -8,6 +8,8 @@ against (same numbers to rounding):
   mode and occupied term, no temporaries).
 - `interval_moduli`: the moduli sums and start values of `peaks._modulus_bounds` and
   `peaks._start_values` in one pass, without temporaries.
+- `accumulate`: `moving_forces._accumulate` (the homogeneous amplitudes carried from event
+  to event) as a plain recurrence.
 - `group_max`: `peaks._group_max` (per-speed maxima of samples and their first index) in one
   pass instead of a sort and two ``reduceat``.
 - `dense_abs`: |y^(p)| at the dense samples of `peaks._sample`, i.e. `peaks._abs_response`
@@ -111,6 +113,15 @@ def _ipow(z, p):  # pragma: no cover - compiled
     r = 1.0 + 0.0j
     for _ in range(p):
         r *= z
+    return r
+
+
+@jit
+def _rpow(x, p):  # pragma: no cover - compiled
+    """x**p for a real x and a small integer p >= 0 by multiplication (no pow call)."""
+    r = 1.0
+    for _ in range(p):
+        r *= x
     return r
 
 
@@ -264,7 +275,7 @@ def interval_moduli(A, B, s0, mu, dur, mod_orders, start_orders):  # pragma: no 
                 aa = abs(a)
                 sm = abs(s0[m])
                 for j in range(n_a):
-                    mods[j, e, v, m] = aa * sm ** mod_orders[j]
+                    mods[j, e, v, m] = aa * _rpow(sm, mod_orders[j])
                 for j in range(n_b):
                     starts[j, e, v, m] = (a * _ipow(s0[m], start_orders[j])).real
                 for k in range(n_k):
@@ -277,10 +288,28 @@ def interval_moduli(A, B, s0, mu, dur, mod_orders, start_orders):  # pragma: no 
                         ab *= math.exp(min(z.real * d, _EXP_CLIP))
                     az = abs(z)
                     for j in range(n_a):
-                        mods[j, e, v, m] += ab * az ** mod_orders[j]
+                        mods[j, e, v, m] += ab * _rpow(az, mod_orders[j])
                     for j in range(n_b):
                         starts[j, e, v, m] += (b * _ipow(z, start_orders[j])).real
     return mods, starts
+
+
+@jit
+def accumulate(J, t, s):  # pragma: no cover - compiled
+    """`moving_forces._accumulate` as the recurrence A[e] = A[e-1] exp(s (t_e - t_{e-1})) +
+    J[e] (``J`` (n_ev, n_v, n_m), event times ``t`` (n_ev, n_v), ``s`` (n_v, n_m)): one
+    complex multiplication and one exp per element; the factor has modulus <= 1 (damped
+    modes), so no block rescaling is needed."""
+    n_ev, n_v, n_m = J.shape
+    A = np.empty_like(J)
+    for v in range(n_v):
+        for m in range(n_m):
+            a = J[0, v, m]
+            A[0, v, m] = a
+            for e in range(1, n_ev):
+                a = a * cmath.exp(s[v, m] * (t[e, v] - t[e - 1, v])) + J[e, v, m]
+                A[e, v, m] = a
+    return A
 
 
 @jit

@@ -346,7 +346,12 @@ def solve_modal(
     CH = terms.C[None] * H / modes.modal_mass[None, :, None]  # (n_v, n_m, n_k)
     ev = build_events(axle_positions, modes.nodes)
     a = np.asarray(axle_positions, dtype=float)
-    A = _accumulate(_jumps(ev, terms, P, s, mu, CH), ev.pos, v, s)
+    J = _jumps(ev, terms, P, s, mu, CH)
+    if _compiled.default():
+        t = np.ascontiguousarray((ev.pos - ev.pos[0])[:, None] / v[None, :])
+        A = _compiled.accumulate(J, t, np.ascontiguousarray(s))
+    else:
+        A = _accumulate(J, ev.pos, v, s)
     # particular amplitudes: C Y per term, summed over the terms of one exponent, times H
     group, first = _term_groups(terms)
     CY = terms.C[None] * _particular(ev, terms, a, P)  # (n_ev, n_m, n_k)

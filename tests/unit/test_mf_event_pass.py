@@ -135,3 +135,23 @@ def test_interval_bounds_hold_and_prune(bridge):
             if bridge == "sbd-three-span" and p == 0:
                 side = y[:, [0, 2]] > 1e-3 * y.max()
                 assert np.median((b[:, [0, 2]] / np.maximum(y[:, [0, 2]], 1e-300))[side]) < 3
+
+
+@pytest.mark.parametrize(
+    "bridge, train, n_modes",
+    [("erri-d214-10m", "ICE2-24", 12), ("sbd-three-span", "HSLM-A1", None)],
+)
+def test_compiled_accumulation_equals_the_blocked_sum(bridge, train, n_modes):
+    """The compiled recurrence A[e] = A[e-1] e^{s dt} + J[e] (`_compiled.accumulate`) equals
+    the numpy blocked cumulative sum (`_accumulate`, the reference) to 1e-10 of the largest
+    amplitude, over many blocks (12 modes of the 10 m beam under ICE 2-24: see above)."""
+    from modal_tbi.solvers import _compiled
+
+    if not _compiled.default():
+        pytest.skip("numba not installed")
+    ev, terms, a, P, v, s, mu, CH = _inputs(bridge, train, [30.0, 55.5, 97.2], n_modes)
+    J = mfm._jumps(ev, terms, P, s, mu, CH)
+    ref = mfm._accumulate(J, ev.pos, v, s)
+    t = np.ascontiguousarray((ev.pos - ev.pos[0])[:, None] / v[None, :])
+    got = _compiled.accumulate(J, t, np.ascontiguousarray(s))
+    assert np.max(np.abs(got - ref)) <= 1e-10 * np.max(np.abs(ref))
