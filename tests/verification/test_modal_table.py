@@ -232,3 +232,16 @@ def test_file_errors(tmp_path):
         mt.load_bridge(tmp_path / "c.toml")
     with pytest.raises(InvalidModelError, match="the table has 6 modes"):
         mt.load_bridge("ava-fe").modes(n_modes=7)
+
+
+def test_static_lines_and_the_design_check_are_refused_for_a_table(capsys):
+    """A modal table has no statics: load_effects and the design check refuse it with one line
+    naming the bridge (exit code 2 at the command line); sweeps and modes run."""
+    from modal_tbi.cli import main
+
+    with pytest.raises(InvalidModelError, match="ava-fe.*static lines"):
+        mt.load_effects("ava-fe", "HSLM-A1", [200.0 * KMH])
+    assert main(["check", "ava-fe", "--line-speed", "200"]) == 2
+    err = capsys.readouterr().err
+    assert "bridge='ava-fe'" in err and "modal table" in err and len(err.strip().splitlines()) == 1
+    assert main(["modes", "ava-fe"]) == 0
