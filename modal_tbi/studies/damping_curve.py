@@ -186,6 +186,11 @@ def dimensionless(spec: dict[str, Any], train: Train) -> dict[str, float]:
     return {"freq_ratio": fr, "mass_ratio": mr, "length_ratio": spec["span_m"] / d}
 
 
+def erri_mode_count(bridge, n_spans: int = 1) -> int:
+    """ERRI D214's mode set: every mode up to 30 Hz (at least the first), at most 3 per span."""
+    return min(3 * n_spans, max(1, bridge.frequencies_below(30.0)))
+
+
 def _curve_task(task: dict[str, Any]) -> dict[str, Any]:
     """One (bridge, train) calibration; runs in a worker."""
     spec, train_name = task["bridge"], task["train"]
@@ -193,8 +198,8 @@ def _curve_task(task: dict[str, Any]) -> dict[str, Any]:
     speeds = np.asarray(task["speeds"], dtype=float)
     beam = _beam(spec)
     n_modes = task.get("n_modes")
-    if n_modes is None:  # ERRI D214: modes up to 30 Hz (at least the first), at most 3 (per span)
-        n_modes = min(3 * int(spec.get("n_spans", 1)), max(1, beam.frequencies_below(30.0)))
+    if n_modes is None:
+        n_modes = erri_mode_count(beam, int(spec.get("n_spans", 1)))
     try:
         fit = fit_additional_damping(
             beam,

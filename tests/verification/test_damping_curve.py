@@ -260,6 +260,19 @@ def test_multi_span_families_keep_the_span_frequency(kind):
         bridge_family([12.0], kind="portal")
 
 
+def test_erri_mode_rule_per_span():
+    """Every mode up to 30 Hz, at most 3 per span: a 20 m simply supported span keeps 3 of its
+    modes below 30 Hz (f1 = 6.35, f2 = 25.4: 2), a 3-span continuous deck of it its 5 modes
+    below 30 Hz (the first band of 3, 6.35-11.9 Hz, and 25.4 and 28.9 Hz of the second), not 3."""
+    from modal_tbi.studies.damping_curve import _beam, erri_mode_count
+
+    ss = _beam(bridge_family([20.0], 1, (15e3,))[0])
+    cb = _beam(bridge_family([20.0], 1, (15e3,), kind="continuous", n_spans=3)[0])
+    assert erri_mode_count(ss) == min(3, ss.frequencies_below(30.0)) == 2
+    n_cb = cb.frequencies_below(30.0)
+    assert 3 < n_cb <= 9 and erri_mode_count(cb, 3) == n_cb
+
+
 def test_one_deck_series_family_is_the_simply_supported_one():
     """Limit: a series of one deck gives the simply supported rows (same dzeta, same peaks)."""
     ss = bridge_family([12.0], 1, (15e3,))

@@ -245,3 +245,69 @@ def test_static_lines_and_the_design_check_are_refused_for_a_table(capsys):
     err = capsys.readouterr().err
     assert "bridge='ava-fe'" in err and "modal table" in err and len(err.strip().splitlines()) == 1
     assert main(["modes", "ava-fe"]) == 0
+
+
+def _jumps_at(ms, x_node, order):
+    """|left - right| limit of the order-th derivative of every mode at an inner node (from the
+    two segments' own expansions)."""
+    from modal_tbi.modes.table import basis
+
+    s = int(np.searchsorted(ms.nodes, x_node)) - 1
+    ell = np.diff(ms.nodes)
+    out = []
+    for n in range(ms.n_modes):
+        left = basis(ms.beta[n, s], np.array([ell[s]]), ell[s], order)[0] @ ms.coeffs[n, s]
+        right = (
+            basis(ms.beta[n, s + 1], np.array([0.0]), ell[s + 1], order)[0] @ ms.coeffs[n, s + 1]
+        )
+        out.append(abs(left - right) / np.max(np.abs(ms.phi(np.linspace(0, ms.span, 401))[n])))
+    return np.array(out) * ms.span**order
+
+
+def test_noisy_tables_stay_continuous_where_the_deck_is():
+    """FE output carries rounding: with 1e-4 noise on the shapes the representation still has
+    phi and phi' continuous at the inner supports of a continuous deck and phi'' (EI phi'',
+    uniform EI) at the breakpoints of the portal frame, to rounding (1e-9; an unconstrained fit
+    would jump by about the noise)."""
+    rng = np.random.default_rng(7)
+    ref = mt.load_bridge("sbd-three-span")
+    ms = ref.modes()
+    x = np.linspace(0.0, ref.span, 115)
+    noisy = ms.phi(x) + 1e-4 * rng.standard_normal((ms.n_modes, x.size))
+    table = mt.ModalTable(x=x, phi=noisy, frequencies=ms.f, modal_mass=ms.modal_mass,
+                          damping_ratio=0.01, supports=tuple(ref.support_positions))  # fmt: skip
+    for xb in ref.support_positions[1:-1]:
+        for order in (0, 1):
+            assert np.all(_jumps_at(table.modes(), xb, order) < 1e-9), (xb, order)
+    fe = fe_export.ava_fe_modes()
+    phi = fe.w * (1 + 1e-4 * rng.standard_normal(fe.w.shape))
+    t = _ava_table(phi=phi, dphi=None, fit_tolerance=0.01)
+    for xb in (0.1, 6.4):
+        for order in (0, 1, 2):
+            assert np.all(_jumps_at(t.modes(), xb, order) < 1e-9), (xb, order)
+
+
+def test_geometry_from_a_table_in_track_coordinates():
+    """Stations and supports in the FE model's track coordinate (here from 100 m on): the deck
+    starts at the first station, supports and spans are relative to it, and the default output
+    points (every midspan) give the closed-form deck's sweep."""
+    ref = mt.load_bridge("sbd-three-span")
+    ms = ref.modes()
+    x = np.linspace(0.0, ref.span, 115)
+    table = mt.ModalTable(x=x + 100.0, phi=ms.phi(x), frequencies=ms.f, modal_mass=ms.modal_mass,
+                          damping_ratio=0.01, supports=tuple(ref.support_positions + 100.0))  # fmt: skip
+    np.testing.assert_allclose(table.support_positions, ref.support_positions, atol=1e-12)
+    np.testing.assert_allclose(table.spans, ref.spans, rtol=1e-12)
+    assert table.span == pytest.approx(ref.span)
+    ra = mt.sweep(table, "ICE2", V[::4]).results["MF"]
+    rb = mt.sweep(ref, "ICE2", V[::4]).results["MF"]
+    np.testing.assert_allclose(ra.acceleration, rb.acceleration, rtol=1e-4)
+
+
+def test_en_mode_rule_counts_the_table_modes():
+    """Modes by f <= fmax of the tabulated frequencies, exactly at the boundary; the EN rule
+    max(30 Hz, 1.5 f1, f3) gives the 3 modes of ava-fe (f4 = 69 Hz), a 100 Hz cut-off 4."""
+    t = mt.load_bridge("ava-fe")
+    f3 = float(t.frequencies[2])
+    assert t.frequencies_below(f3) == 3 and t.frequencies_below(f3 * (1 - 1e-9)) == 2
+    assert t.modes().n_modes == 3 and t.modes(fmax=100.0).n_modes == 4
