@@ -438,8 +438,11 @@ def _field(data: dict, key: str, where: str, kinds, default=None, required=False
             raise DataFileError(f"{where}: field {key!r} is missing: add it (see README)")
         return default
     v = data[key]
-    if not isinstance(v, kinds) or isinstance(v, bool) and bool not in kinds:
-        raise DataFileError(f"{where}: field {key!r} = {short_repr(v)} has the wrong type")
+    kinds = kinds if isinstance(kinds, tuple) else (kinds,)
+    if not isinstance(v, kinds) or (isinstance(v, bool) and bool not in kinds):
+        want = " or ".join({str: "text", bool: "true/false", list: "a list", int: "a number",
+                            float: "a number"}[k] for k in kinds)  # fmt: skip
+        raise DataFileError(f"{where}: field {key!r} = {short_repr(v)}: give {want}")
     return v
 
 

@@ -311,3 +311,25 @@ def test_en_mode_rule_counts_the_table_modes():
     f3 = float(t.frequencies[2])
     assert t.frequencies_below(f3) == 3 and t.frequencies_below(f3 * (1 - 1e-9)) == 2
     assert t.modes().n_modes == 3 and t.modes(fmax=100.0).n_modes == 4
+
+
+def test_mass_normalised_header_and_field_types(tmp_path):
+    """mass_normalised = true: shapes scaled to 1 kg (here the FE vectors divided by the square
+    root of their generalised mass) give the same bridge; a field of the wrong type is named."""
+    fe = fe_export.ava_fe_modes()
+    from modal_tbi.bridges.catalogue import BRIDGE_DIR
+
+    header = (BRIDGE_DIR / "ava-fe.toml").read_text().splitlines()
+    kept = [ln for ln in header if not ln.startswith(("modal_mass_kg", "modes_file"))]
+    scale = np.sqrt(fe.generalized_mass)[:, None]
+    np.savez(tmp_path / "n.npz", x=fe.x, phi=fe.w / scale, dphi=fe.theta / scale)
+    text = "\n".join(kept + ['modes_file = "n.npz"', "mass_normalised = true"]) + "\n"
+    (tmp_path / "n.toml").write_text(text)
+    a = mt.load_bridge(tmp_path / "n.toml").modes()
+    b = mt.load_bridge("ava-fe").modes()
+    np.testing.assert_allclose(a.modal_mass, b.modal_mass, rtol=1e-8)
+    (tmp_path / "w.toml").write_text(
+        text.replace("mass_normalised = true", 'mass_normalised = "yes"')
+    )
+    with pytest.raises(DataFileError, match="mass_normalised.*give true/false"):
+        mt.load_bridge(tmp_path / "w.toml")
