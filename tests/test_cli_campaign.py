@@ -459,11 +459,20 @@ FIXED_BUGS = {
         "point-at-support",  # every mode has a node there: the response is zero
         "progress-file-litter",  # the checkpoint is opened with the first finished row
         "damping-curve-train-without-vehicle-data",  # checked once, before any row
+        "many-modes",  # 200 modes at 3 speeds: ~10 s since the MF search's compiled bounds
     )
 }
+#: fixed reproductions that run the analysis (rather than refuse it): the slow tier
+SLOW_FIXED = {"many-modes"}
 
 
-@pytest.mark.parametrize("name", sorted(FIXED_BUGS))
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param(n, marks=[pytest.mark.slow] if n in SLOW_FIXED else [])
+        for n in sorted(FIXED_BUGS)
+    ],
+)
 def test_fixed_bug_stays_fixed(name, tmp_path):
     """The reproductions of the fixed bugs: exit 2 with one error line within 20 s (the zero
     response at a support: exit 0, 0 m/s^2), nothing left behind."""
