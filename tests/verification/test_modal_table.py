@@ -23,6 +23,7 @@ References:
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -333,3 +334,19 @@ def test_mass_normalised_header_and_field_types(tmp_path):
     )
     with pytest.raises(DataFileError, match="mass_normalised.*give true/false"):
         mt.load_bridge(tmp_path / "w.toml")
+
+
+def test_a_table_ending_below_the_en_cut_off_warns():
+    """Only the 3 lowest FE modes exported (f3 = 22.1 Hz): the EN 1991-2 cut-off is 30 Hz, so
+    the default sweep warns that modes above the table are missing (and records it)."""
+    fe = fe_export.ava_fe_modes()
+    short = _ava_table(
+        phi=fe.w[:3], dphi=fe.theta[:3], frequencies=fe.f[:3], modal_mass=fe.generalized_mass[:3]
+    )
+    with pytest.warns(mt.analysis.AccuracyWarning, match="table ends at 22.09 Hz.*30 Hz"):
+        r = mt.sweep(short, "ICE2", V[:3])
+    assert any("table ends at" in w["message"] for w in r.info.extra["warnings"])
+    full = mt.load_bridge("ava-fe")  # 6 modes up to 253 Hz: no such warning
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", mt.analysis.AccuracyWarning)
+        mt.sweep(full, "ICE2", V[:3])
