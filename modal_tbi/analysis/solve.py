@@ -15,7 +15,7 @@ from .. import _limits
 from ..solvers.interaction import CoupledProblem, fixed_step_sweep
 from ..solvers.load_models import LoadModel
 from ..solvers.moving_forces import mf_resources, solve_modal
-from ..solvers.peaks import PeakResult, PeakSearch, peaks
+from ..solvers.peaks import PeakResult, PeakSearch, contributing_modes, peaks
 from ..trains import Train
 from .setup import Setup
 
@@ -40,7 +40,7 @@ def _contributing_modes(s: Setup):
     there, e.g. modes with a node at every midspan), with their damping and shapes at the
     points; all of them when every mode counts or a mode set cannot select."""
     phi = s.phi_obs
-    keep = np.any(np.abs(phi) > 1e-12 * max(float(np.abs(phi).max(initial=0.0)), 1e-300), axis=0)
+    keep = contributing_modes(phi)
     if keep.all() or not keep.any() or not hasattr(s.modes, "select"):
         return s.modes, s.zeta, phi
     return s.modes.select(keep), np.asarray(s.zeta)[keep], phi[:, keep]

@@ -211,13 +211,11 @@ class ModalTable(ModalBridge):
             raise bad_value(
                 "phi", f"mode {int(np.argmin(d)) + 1}", "a shape is zero at every station"
             )
-        mac = (G / np.outer(d, d)) ** 2
-        np.fill_diagonal(mac, 0.0)
-        i, j = np.unravel_index(int(np.argmax(mac)), mac.shape)
-        if mac[i, j] > MAX_MAC:
+        i, j, c = _worst_pair(G)
+        if c**2 > MAX_MAC:
             raise bad_value(
                 "phi",
-                f"modes {min(i, j) + 1} and {max(i, j) + 1} (MAC = {mac[i, j]:.4f})",
+                f"modes {min(i, j) + 1} and {max(i, j) + 1} (MAC = {c**2:.4f})",
                 f"two shapes are alike (MAC above {MAX_MAC:g}): the same mode exported twice? "
                 "give each mode once",
             )
@@ -325,6 +323,16 @@ class ModalTable(ModalBridge):
         return ms.with_damping(self._zeta).subset(n)
 
 
+def _worst_pair(G: np.ndarray) -> tuple[int, int, float]:
+    """The two modes with the largest normalised cross term |G_ij| / sqrt(G_ii G_jj) of a Gram
+    matrix (G_ii > 0), and that value."""
+    d = np.sqrt(np.diag(G))
+    c = np.abs(G) / np.outer(d, d)
+    np.fill_diagonal(c, 0.0)
+    i, j = np.unravel_index(int(np.argmax(c)), c.shape)
+    return int(i), int(j), float(c[i, j])
+
+
 def _check_mass(ms: ModeSet, stated: np.ndarray) -> None:
     """Mass orthogonality along the track line and modal masses not above the stated ones
     (Gauss-Legendre on every segment, exact to rounding for the smooth fitted shapes)."""
@@ -340,14 +348,11 @@ def _check_mass(ms: ModeSet, stated: np.ndarray) -> None:
     x = np.clip(x, 0.0, ms.span)
     ph = ms.phi(x)
     M = (ph * w) @ ph.T
-    d = np.sqrt(np.diag(M))
-    cross = np.abs(M) / np.outer(d, d)
-    np.fill_diagonal(cross, 0.0)
-    i, j = np.unravel_index(int(np.argmax(cross)), cross.shape)
-    if cross[i, j] > MAX_CROSS_MASS:
+    i, j, cross = _worst_pair(M)
+    if cross > MAX_CROSS_MASS:
         raise bad_value(
             "phi",
-            f"modes {min(i, j) + 1} and {max(i, j) + 1} (mass cross term {cross[i, j]:.3g})",
+            f"modes {min(i, j) + 1} and {max(i, j) + 1} (mass cross term {cross:.3g})",
             f"the shapes are not mass-orthogonal along the track line (limit {MAX_CROSS_MASS:g}): "
             "check the export, or set check_orthogonality = false for a 3-D model whose track "
             "line does not carry the modes' whole mass",

@@ -208,9 +208,15 @@ class _Grid:
     T1: float  # period of the first mode [s]
 
 
+def contributing_modes(phi_obs: FloatArray) -> NDArray[np.bool_]:
+    """(n_m,) the modes that move some output point (|phi| above 1e-12 of the largest)."""
+    scale = max(float(np.abs(phi_obs).max(initial=0.0)), 1e-300)
+    return np.any(np.abs(phi_obs) > 1e-12 * scale, axis=0)
+
+
 def _contributing(sol: ModalSolution, phi_obs: FloatArray) -> tuple[ModalSolution, FloatArray]:
     """Drop the modes that vanish at every output point (e.g. antisymmetric ones at midspan)."""
-    contributing = np.any(np.abs(phi_obs) > 1e-12 * np.abs(phi_obs).max(), axis=0)
+    contributing = contributing_modes(phi_obs)
     if not np.all(contributing):
         sol = sol.select_modes(contributing)
         phi_obs = phi_obs[:, contributing]
