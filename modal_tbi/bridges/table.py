@@ -140,13 +140,16 @@ class ModalTable(ModalBridge):
                 "frequencies", short_repr(f.tolist()), "give positive frequencies in Hz, ascending"
             )
         M = self._masses(f.size)
-        z = np.broadcast_to(
-            np.asarray(
-                self.damping_ratio if self.damping_per_mode is None else self.damping_per_mode,
-                dtype=float,
-            ),
-            f.shape,
-        ).copy()
+        given = self.damping_ratio if self.damping_per_mode is None else self.damping_per_mode
+        try:
+            z = np.broadcast_to(np.asarray(given, dtype=float), f.shape).copy()
+        except (TypeError, ValueError):
+            raise bad_value(
+                "damping_ratio",
+                short_repr(np.asarray(given).tolist()),
+                f"give one value or one per mode ({f.size}), fractions (0.01 = 1 %; in a file: "
+                "damping_percent)",
+            ) from None
         if np.any(~np.isfinite(z)) or np.any(z < 0) or np.any(z >= 1):
             raise bad_value(
                 "damping_ratio",

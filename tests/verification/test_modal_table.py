@@ -179,6 +179,7 @@ def test_damping_per_mode_and_with_damping():
         (lambda kw: kw.update(modal_mass=None), "mass_normalised"),
         (lambda kw: kw.update(modal_mass=kw["modal_mass"] / 4), "not normalised"),
         (lambda kw: kw.update(supports=(0.0, 7.0)), "supports"),
+        (lambda kw: kw.update(damping_per_mode=[0.02, 0.03]), "one per mode (6)"),
     ],
 )
 def test_bad_tables_are_refused_with_the_value(change, message):
