@@ -745,7 +745,10 @@ class PeakResult:
         (interaction models; None for moving forces)
     min_contact_axle : (n_v,) int or None   axle index of that minimum
     min_contact_x : (n_v,) or None   its position on the span [m]
-    max_body_acc : (n_v,) or None   peak car-body (sprung mass) acceleration [m/s^2]
+    max_body_acc : (n_v,) or None   peak car-body (sprung mass) acceleration [m/s^2] while the
+        car has a wheel on the span (within a step)
+    max_load_ratio : (n_v, n_axles) or None   largest dynamic wheel-load ratio |F_j - P_j| / P_j
+        (Delta Q / Q) of every axle while it is on the span [-] (interaction models)
     n_steps : int   time steps (fixed-step), right-hand-side evaluations (ivp), 0 (exact MF)
     dt : (n_v,) or None   time step per speed [s] (None for the exact MF solution)
     history : dict or None   time histories (single-speed runs): "t", "q", "qdd", "y", "ydd",
@@ -761,6 +764,7 @@ class PeakResult:
     min_contact_axle: NDArray[np.int_] | None = None
     min_contact_x: FloatArray | None = None
     max_body_acc: FloatArray | None = None
+    max_load_ratio: FloatArray | None = None
     n_steps: int = 0
     dt: FloatArray | None = None
     history: dict | None = field(default=None)

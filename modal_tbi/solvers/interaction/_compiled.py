@@ -72,21 +72,23 @@ def run_steps(k0, k1, plan, veh, mf, state, trackers):  # pragma: no cover - com
     """Steps k0 <= k < k1 for every speed, updating the state arrays in place.
 
     ``plan`` = (ds_conv, v, dt, Phi, G0, gam_q, gam_v, gam_a, w2, tzw, Minv, a0, a1, Dinv,
-    starts, jj, ph, dph, d2ph, unit_first, unit_last) as in `_StepPlan` (``ds_conv`` =
-    [ds, conv]); ``veh`` = (P, m, c, k, unit_of, kvec, cvec, M_u, C_u, body, a_pos, phi_obs)
+    starts, jj, ph, dph, d2ph, unit_first, unit_last, tr_r, tr_dr, tr_d2r, off_starts, off_jj,
+    off_r, off_dr) as in `_StepPlan` and `_TrackRows` (``ds_conv`` = [ds, conv, has_track];
+    the track arrays are empty on smooth track); ``veh`` = (P, m, c, k, unit_of, kvec, cvec, M_u, C_u, body, a_pos, phi_obs)
     (`VehicleSystem`, ``body`` -1 for none, the output points' shapes); ``mf`` = (qm, qmd,
     qmdd), each (n_v, k1 - k0, n_m), the moving-force states after each step; ``state`` =
-    (q, qd, g, y, yd, ydd); ``trackers`` = (disp, acc, cmin, caxle, cx, max_body) with
-    ``disp``/``acc`` = (best, best_t, prev, nb_prev, nb_next, pending) of the peak trackers,
-    ``cmin, caxle, cx`` the contact tracker and ``max_body`` (n_v,) or empty.
+    (q, qd, g, y, yd, ydd); ``trackers`` = (disp, acc, cmin, caxle, cx, max_body,
+    max_dq) with ``disp``/``acc`` = (best, best_t, prev, nb_prev, nb_next, pending) of the peak
+    trackers, ``cmin, caxle, cx, max_dq`` the contact tracker and ``max_body`` (n_v,) or empty.
     """
     (ds_conv, v, dt, Phi, G0, gam_q, gam_v, gam_a, w2, tzw, Minv, a0, a1, Dinv) = plan[:14]
-    (starts, jj, ph, dph, d2ph, unit_first, unit_last) = plan[14:]
+    (starts, jj, ph, dph, d2ph, unit_first, unit_last) = plan[14:21]
+    (tr_r, tr_dr, tr_d2r, off_starts, off_jj, off_r, off_dr) = plan[21:]
     P, m, c, kw, unit_of, kvec, cvec, M_u, C_u, body, a_pos, phi_obs = veh
     qm, qmd, qmdd = mf
     q, qd, g, y, yd, ydd = state
-    disp, acc, cmin, caxle, cx, max_body = trackers
-    ds, conv = ds_conv[0], ds_conv[1]
+    disp, acc, cmin, caxle, cx, max_body, max_dq = trackers
+    ds, conv, has_track = ds_conv[0], ds_conv[1], ds_conv[2] != 0.0
     n_v, n_m = q.shape
     n_u = y.shape[1]
     b = y.shape[2] if n_u else 0
@@ -158,6 +160,19 @@ def run_steps(k0, k1, plan, veh, mf, state, trackers):  # pragma: no cover - com
                     for n in range(n_m):
                         dfu[u, i, n] = 0.0
                         dyu[u, i, n] = 0.0
+            # wheels of the window's units off the span ride the profile on rigid ground
+            if has_track and n_u:
+                for row in range(off_starts[k], off_starts[k + 1]):
+                    j = off_jj[row]
+                    u = unit_of[j]
+                    for i in range(b):
+                        rm[i] = -(kvec[j, i] * off_r[row] + vv * cvec[j, i] * off_dr[row])
+                    for i in range(b):
+                        s = 0.0
+                        for jb in range(b):
+                            s += Dinv[iv, u, i, jb] * rm[jb]
+                        yfree[u, i] += s
+                        ynew[u, i] = yfree[u, i]
             if nJ:
                 # wheel motion at g = 0 and the slopes of the wheel forces
                 for r in range(nJ):
@@ -182,6 +197,10 @@ def run_steps(k0, k1, plan, veh, mf, state, trackers):  # pragma: no cover - com
                     u0[r] = a_
                     ud0[r] = ad + conv * vv * s1
                     udd = add + conv * (2.0 * vv * s1d + vv * vv * s2)
+                    if has_track:  # the wheel follows the profile: w = u + r(x)
+                        u0[r] += tr_r[row]
+                        ud0[r] += vv * tr_dr[row]
+                        udd += vv * vv * tr_d2r[row]
                     mj, cj, kj = m[j], c[j], kw[j]
                     F0[r] = P[j] - (mj * udd + cj * ud0[r] + kj * u0[r])
                     for n in range(n_m):
@@ -249,6 +268,8 @@ def run_steps(k0, k1, plan, veh, mf, state, trackers):  # pragma: no cover - com
                     for n in range(n_m):
                         s += dF[r, n] * gn[n]
                     ratio = s / P[jj[r0 + r]]
+                    j = jj[r0 + r]
+                    max_dq[iv, j] = max(max_dq[iv, j], abs(ratio - 1.0))
                     if ratio < rmin:
                         rmin = ratio
                         imin = r

@@ -76,20 +76,23 @@ def free_vibration_tail(
 
 class ContactTracker:
     """Minimum over the steps and the on-span wheels of the contact ratio F_j / P_j, per speed,
-    with the axle and its position on the span where it occurs."""
+    with the axle and its position on the span where it occurs; and per speed and axle the
+    largest dynamic wheel-load ratio |F_j - P_j| / P_j (Delta Q / Q) while it is on the span."""
 
-    __slots__ = ("min_ratio", "min_axle", "min_x")
+    __slots__ = ("min_ratio", "min_axle", "min_x", "max_dq")
 
-    def __init__(self, n_v: int) -> None:
+    def __init__(self, n_v: int, n_ax: int) -> None:
         self.min_ratio = np.full(n_v, np.inf)
         self.min_axle = np.zeros(n_v, dtype=int)
         self.min_x = np.zeros(n_v)
+        self.max_dq = np.zeros((n_v, n_ax))
 
     def update(
         self, Fc: FloatArray, J: NDArray[np.int_], P: FloatArray, s: float, a_pos: FloatArray
     ) -> None:
         """Contact forces `Fc` (n_v, n_J) of the wheels `J` at train position `s`."""
         ratio = Fc / P[J][None]
+        self.max_dq[:, J] = np.maximum(self.max_dq[:, J], np.abs(ratio - 1.0))
         i = np.argmin(ratio, axis=1)
         r = ratio[np.arange(Fc.shape[0]), i]
         upd = r < self.min_ratio
@@ -100,12 +103,13 @@ class ContactTracker:
 
 class HistoryRecorder:
     """Time histories of the first speed: t, total q and q'', contact forces (P_j off the
-    span), unit DOFs; `arrays` returns them with time along the last axis."""
+    span), unit DOFs y and their accelerations y'' (car bodies: `VehicleSystem.body_dof` of
+    each unit); `arrays` returns them with time along the last axis."""
 
     def __init__(self, P: FloatArray, n_units: int) -> None:
         self.P = P
         self.n_units = n_units
-        self.rows: dict[str, list] = {k: [] for k in ("t", "q", "qdd", "contact", "y")}
+        self.rows: dict[str, list] = {k: [] for k in ("t", "q", "qdd", "contact", "y", "ydd")}
 
     def append(
         self,
@@ -115,12 +119,14 @@ class HistoryRecorder:
         y: FloatArray,
         J: NDArray[np.int_],
         Fc: FloatArray | None,
+        ydd: FloatArray | None = None,
     ) -> None:
         rows = self.rows
         rows["t"].append(t_now[0])
         rows["q"].append(qt[0].copy())
         rows["qdd"].append(qtdd[0].copy())
         rows["y"].append(y[0].ravel().copy() if self.n_units else np.zeros(0))
+        rows["ydd"].append(ydd[0].ravel().copy() if self.n_units else np.zeros(0))
         cf = self.P.astype(float).copy()
         if J.size:
             cf[J] = Fc[0]
@@ -128,6 +134,6 @@ class HistoryRecorder:
 
     def arrays(self) -> dict[str, FloatArray]:
         history = {k: np.array(x) for k, x in self.rows.items()}
-        for key in ("q", "qdd", "contact", "y"):
+        for key in ("q", "qdd", "contact", "y", "ydd"):
             history[key] = history[key].T
         return history

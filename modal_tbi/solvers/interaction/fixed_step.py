@@ -109,6 +109,30 @@ class _StepPlan:
     # step window of each unit (see `_unit_windows`); None: no units
     unit_first: NDArray[np.int_] | None
     unit_last: NDArray[np.int_] | None
+    # track profile (`_TrackRows`), None on smooth track
+    track: _TrackRows | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class _TrackRows:
+    """The profile at the wheels, precomputed for every step (`_track_rows`).
+
+    On the span: r, r', r'' of the rows of `_StepPlan.jj`.  Off the span: the wheels of the
+    units in their window that are not on the span (CSR by step like `_StepPlan.starts`),
+    which force their unit through its suspension.  ``y0, yd0, ydd0`` (n_v, n_u, b): each
+    unit's state when its window opens, after its run over the lead-in (`_lead_in_states`).
+    """
+
+    r: FloatArray  # (n_rows,)
+    dr: FloatArray
+    d2r: FloatArray
+    off_starts: NDArray[np.int_]  # (n_steps + 1,)
+    off_jj: NDArray[np.int_]
+    off_r: FloatArray
+    off_dr: FloatArray
+    y0: FloatArray | None
+    yd0: FloatArray | None
+    ydd0: FloatArray | None
 
 
 def _train_position_step(
@@ -128,6 +152,12 @@ def _train_position_step(
     # a track approach (`modes.approach.TrackLine`) bends the wheel path over its length l:
     # at least 4 steps per l (measured: peaks within 0.2 % of solve_ivp at 1 step per l)
     ds = min(ds, 0.25 * float(getattr(ms, "path_scale", math.inf)))
+    # a track profile: 2 x steps_per_period steps per shortest wavelength (its v^2 r'' acts
+    # on the wheels directly; measured, ICE 2 on the ERRI 10 m beam, German low 1-80 m: peak
+    # deck acceleration -0.53 % against solve_ivp at 10 steps per wavelength, -0.13 % at 20,
+    # -0.03 % at 40: second order)
+    if pb.irregularity is not None:
+        ds = min(ds, pb.irregularity.shortest_wavelength / (2.0 * steps_per_period))
     s_end = vs.axle_positions[-1] + pb.L
     n_steps = int(math.ceil(s_end / ds))
     ds = s_end / n_steps
@@ -235,7 +265,78 @@ def _wheels_on_span(pb: CoupledProblem, ds: float, n_steps: int):
     kk, jj = np.nonzero(on)
     ph, dph, d2ph = shapes(pb.ms, np.clip(xs[kk, jj], 0, pb.L))
     starts = np.searchsorted(kk, np.arange(n_steps + 1))
-    return jj, ph, dph, d2ph, starts
+    return jj, ph, dph, d2ph, starts, xs[kk, jj]
+
+
+def _unit_wheels(vs) -> list[NDArray[np.int_]]:
+    """The wheels of each unit."""
+    return [np.flatnonzero(vs.unit_of == u) for u in range(vs.n_units)]
+
+
+def _track_rows(pb: CoupledProblem, ds: float, n_steps: int, x_rows, windows, Dinv, v):
+    """The profile at every wheel and step (`_TrackRows`), None on smooth track."""
+    if pb.irregularity is None:
+        return None
+    vs, a_pos = pb.vs, pb.vs.axle_positions
+    longest = max((np.ptp(a_pos[w]) for w in _unit_wheels(vs) if w.size), default=0.0)
+    track = pb.track(-pb.lead_in - 2 * ds, pb.L + longest + 4 * ds)
+    r, dr, d2r = track(x_rows)
+    kk_off, jj_off = np.zeros(0, dtype=int), np.zeros(0, dtype=int)
+    y0 = yd0 = ydd0 = None
+    if vs.n_units:
+        unit_first, unit_last = windows
+        ks, js = [], []
+        for u, wheels in enumerate(_unit_wheels(vs)):
+            k = np.arange(max(unit_first[u], 0), min(unit_last[u], n_steps - 1) + 1)
+            x = (k[:, None] + 1) * ds - a_pos[wheels][None, :]
+            kk, ii = np.nonzero((x < 0) | (x > pb.L))
+            ks.append(k[kk])
+            js.append(wheels[ii])
+        kk_off, jj_off = np.concatenate(ks), np.concatenate(js)
+        order = np.argsort(kk_off, kind="stable")
+        kk_off, jj_off = kk_off[order], jj_off[order]
+        y0, yd0, ydd0 = _lead_in_states(pb, ds, unit_first, Dinv, v, track)
+    off_r, off_dr, _ = track((kk_off + 1) * ds - a_pos[jj_off])
+    off_starts = np.searchsorted(kk_off, np.arange(n_steps + 1))
+    return _TrackRows(r, dr, d2r, off_starts, jj_off, off_r, off_dr, y0, yd0, ydd0)
+
+
+def _lead_in_states(pb: CoupledProblem, ds: float, unit_first, Dinv, v, track):
+    """Each unit's state (y, y', y'') at the step its window opens, from rest with the first
+    axle `CoupledProblem.lead_in` ahead of the line, over the profile on rigid ground (the
+    units are independent there), by the Newmark rule of the coupled loop."""
+    vs = pb.vs
+    n_v = v.size
+    dt = ds / v
+    a0, a1 = (4.0 / dt**2)[:, None, None], (2.0 / dt)[:, None, None]
+    target = np.maximum(unit_first, 0)
+    k_start = -int(math.ceil(pb.lead_in / ds))
+    y = np.zeros((n_v, vs.n_units, vs.b))
+    yd, ydd = np.zeros_like(y), np.zeros_like(y)
+    out = [np.zeros_like(y) for _ in range(3)]
+    has = vs.unit_of >= 0
+    wheels, units = np.flatnonzero(has), vs.unit_of[has]
+    kv, cv = (
+        np.reshape(vs.kvec, (vs.P.size, vs.b))[wheels],
+        np.reshape(vs.cvec, (vs.P.size, vs.b))[wheels],
+    )
+    S = np.zeros((vs.n_units, wheels.size))  # sums the wheels into their units
+    S[units, np.arange(wheels.size)] = 1.0
+    ks = np.arange(k_start, int(target.max(initial=0)))
+    r_all, dr_all, _ = track((ks[:, None] + 1) * ds - vs.axle_positions[wheels][None, :])
+    for i, k in enumerate(ks):
+        r, dr = r_all[i], dr_all[i]
+        f = -(S @ (kv * r[:, None]))[None] - v[:, None, None] * (S @ (cv * dr[:, None]))[None]
+        rhs = vs.M_u @ (a0 * y + 4.0 / dt[:, None, None] * yd + ydd)[..., None]
+        rhs += vs.C_u @ (a1 * y + yd)[..., None]
+        y_new = (Dinv @ (rhs + f[..., None]))[..., 0]
+        yd_new = a1 * (y_new - y) - yd
+        ydd = a1 * (yd_new - yd) - ydd
+        y, yd = y_new, yd_new
+        done = target == k + 1
+        for arr, val in zip(out, (y, yd, ydd), strict=True):
+            arr[:, done] = val[:, done]
+    return out
 
 
 def _unit_windows(pb: CoupledProblem, ds: float) -> tuple[NDArray[np.int_], NDArray[np.int_]]:
@@ -285,7 +386,8 @@ def _plan(
         )
         Dinv = np.linalg.inv(D)  # (n_v, n_u, b, b)
         unit_first, unit_last = _unit_windows(pb, ds)
-    jj, ph, dph, d2ph, starts = _wheels_on_span(pb, ds, n_steps)
+    jj, ph, dph, d2ph, starts, x_rows = _wheels_on_span(pb, ds, n_steps)
+    track = _track_rows(pb, ds, n_steps, x_rows, (unit_first, unit_last), Dinv, v)
     return _StepPlan(
         v=v,
         ds=ds,
@@ -312,6 +414,7 @@ def _plan(
         starts=starts,
         unit_first=unit_first,
         unit_last=unit_last,
+        track=track,
     )
 
 
@@ -382,6 +485,12 @@ class _Units:
         self.y = np.zeros((n_v, vs.n_units, vs.b))
         self.yd = np.zeros_like(self.y)
         self.ydd = np.zeros_like(self.y)
+        tr = plan.track
+        if tr is not None and tr.y0 is not None:  # the units arrive from the lead-in
+            self.y, self.yd, self.ydd = tr.y0.copy(), tr.yd0.copy(), tr.ydd0.copy()
+        if tr is not None and vs.n_units:
+            self.kv = np.reshape(vs.kvec, (vs.P.size, vs.b))
+            self.cv = np.reshape(vs.cvec, (vs.P.size, vs.b))
         self.body = vs.body_dof
         self.max_body = np.zeros(n_v) if (self.body is not None and vs.n_units) else None
 
@@ -400,9 +509,25 @@ class _Units:
         rm = a0[:, None, None] * ya + (4.0 / dt)[:, None, None] * yda + ydda
         rc = a1[:, None, None] * ya + yda
         Ry = vs.M_u[ua] @ rm[..., None] + vs.C_u[ua] @ rc[..., None]  # (n_v, n_ua, b, 1)
+        tr = plan.track
+        if tr is not None and tr.off_starts[k + 1] > tr.off_starts[k]:
+            Ry = Ry + self._off_span_forcing(k, lo, ua.stop - lo)[..., None]
         Dia = plan.Dinv[:, ua]
         y_free = (Dia @ Ry)[..., 0]
         return _UnitPrediction(ua, ya, yda, ydda, Dia, y_free)
+
+    def _off_span_forcing(self, k: int, lo: int, n_ua: int) -> FloatArray:
+        """Forcing -(kvec r + cvec v r') (n_v, n_ua, b) of the window's units by their wheels
+        off the span at k+1 (on the profile, on rigid ground)."""
+        tr, vs = self.plan.track, self.vs
+        sl = slice(tr.off_starts[k], tr.off_starts[k + 1])
+        j = tr.off_jj[sl]
+        f = np.zeros((self.plan.v.size, n_ua, vs.b))
+        kr = self.kv[j] * tr.off_r[sl, None]
+        cr = self.cv[j] * tr.off_dr[sl, None]
+        rel = vs.unit_of[j] - lo
+        np.add.at(f, (slice(None), rel), -(kr[None] + self.plan.v[:, None, None] * cr[None]))
+        return f
 
     def advance(self, pred: _UnitPrediction | None, y_new: FloatArray | None) -> None:
         """Store y_{k+1} = `y_new` of the window and its Newmark velocity and acceleration."""
@@ -417,8 +542,9 @@ class _Units:
             self.max_body = np.maximum(self.max_body, np.abs(ydd_new[:, :, self.body]).max(axis=1))
 
 
-def _wheel_motion(plan: _StepPlan, pred, mfk, ph: FloatArray, dph: FloatArray, d2ph: FloatArray):
-    """Wheel displacement, velocity and acceleration at k+1 for g_{k+1} = 0.
+def _wheel_motion(plan: _StepPlan, pred, mfk, ph, dph, d2ph, track=None):
+    """Wheel displacement, velocity and acceleration at k+1 for g_{k+1} = 0 (with `track`
+    = (r, r', r'') of the wheels: the profile added).
 
     Every one is affine in g_{k+1}: u = u0 + du . g per speed and wheel (du over modes),
     likewise u' and u'' (convective terms v phi' and v^2 phi'' from the moving contact point;
@@ -432,6 +558,11 @@ def _wheel_motion(plan: _StepPlan, pred, mfk, ph: FloatArray, dph: FloatArray, d
     u0 = qt0 @ ph.T
     ud0 = qtd0 @ ph.T + conv * vv * (qt0 @ dph.T)
     udd0 = qtdd0 @ ph.T + conv * (2 * vv * (qtd0 @ dph.T) + vv**2 * (qt0 @ d2ph.T))
+    if track is not None:  # the wheels follow the profile: w = u + r(x)
+        r, dr, d2r = track
+        u0 = u0 + r[None]
+        ud0 = ud0 + vv * dr[None]
+        udd0 = udd0 + vv**2 * d2r[None]
     return u0, ud0, udd0
 
 
@@ -519,7 +650,9 @@ def _wheel_coupling(
     P = vs.P
     ph, dph, d2ph = plan.ph[sl], plan.dph[sl], plan.d2ph[sl]
     mJ, cJ, kJ = vs.m[J], vs.c[J], vs.k[J]
-    u0, ud0, udd0 = _wheel_motion(plan, pred, mfk, ph, dph, d2ph)
+    tr = plan.track
+    track = None if tr is None else (tr.r[sl], tr.dr[sl], tr.d2r[sl])
+    u0, ud0, udd0 = _wheel_motion(plan, pred, mfk, ph, dph, d2ph, track)
     F0 = P[J][None] - (mJ * udd0 + cJ * ud0 + kJ * u0)
     dF = _force_slope(plan, mJ, cJ, kJ, ph, dph, d2ph)
     coupled = None
@@ -584,7 +717,7 @@ def fixed_step(
     qdd = np.zeros_like(q)
     g = np.zeros_like(q)  # interaction modal force per unit modal mass at the current step
     disp, acc = PeakTracker(n_v, n_obs), PeakTracker(n_v, n_obs)
-    contact = ContactTracker(n_v)
+    contact = ContactTracker(n_v, vs.P.size)
     hist = HistoryRecorder(vs.P, vs.n_units) if record else None
     qt = qtd = None
     cache: dict = {}  # coupling structure per (wheels on the span, units' window)
@@ -615,7 +748,7 @@ def fixed_step(
         disp.update(np.abs(qt @ phi_obs.T), t_now)
         acc.update(np.abs(qtdd @ phi_obs.T), t_now)
         if hist is not None:
-            hist.append(t_now, qt, qtdd, units.y, J, Fc)
+            hist.append(t_now, qt, qtdd, units.y, J, Fc, units.ydd)
     disp.refine(plan.dt)  # parabolic refinement of the sampled maxima
     acc.refine(plan.dt)
     best, best_t = {0: disp.best, 2: acc.best}, {0: disp.best_t, 2: acc.best_t}
@@ -630,6 +763,7 @@ def fixed_step(
         min_contact_axle=contact.min_axle,
         min_contact_x=contact.min_x,
         max_body_acc=units.max_body,
+        max_load_ratio=contact.max_dq,
         n_steps=plan.n_steps,
         dt=plan.dt,
         history=None if hist is None else _with_exit(hist.arrays(), t_exit, qt, qtd),
@@ -659,8 +793,15 @@ def _compiled_loop(
     q, qd, g = state
     n_u, b = vs.n_units, vs.b
     empty_i = np.zeros(0, dtype=np.int64)
+    tr = plan.track
+    if tr is None:
+        z = np.zeros(0)
+        track = (z, z, z, np.zeros(plan.n_steps + 1, dtype=np.int64), empty_i, z, z)
+    else:
+        track = (tr.r, tr.dr, tr.d2r, tr.off_starts, tr.off_jj, tr.off_r, tr.off_dr)
+    ints = (3, 4)  # the integer arrays of `track`
     args_plan = (
-        _c([plan.ds, plan.conv]),
+        _c([plan.ds, plan.conv, 0.0 if tr is None else 1.0]),
         _c(plan.v),
         _c(plan.dt),
         _c(plan.Phi),
@@ -681,6 +822,7 @@ def _compiled_loop(
         _c(plan.d2ph),
         _c(plan.unit_first, np.int64) if n_u else empty_i,
         _c(plan.unit_last, np.int64) if n_u else empty_i,
+        *(_c(a, np.int64 if i in ints else float) for i, a in enumerate(track)),
     )
     args_veh = (
         _c(vs.P),
@@ -699,7 +841,7 @@ def _compiled_loop(
     trk = [(t.best, t.best_t, t.prev, t.nb_prev, t.nb_next, t.pending) for t in (disp, acc)]
     max_body = units.max_body if units.max_body is not None else np.zeros(0)
     state_ = (q, qd, g, units.y, units.yd, units.ydd)
-    trackers = (*trk, contact.min_ratio, contact.min_axle, contact.min_x, max_body)
+    trackers = (*trk, contact.min_ratio, contact.min_axle, contact.min_x, max_body, contact.max_dq)
     k = 0
     while k < plan.n_steps:
         mf._fill(k)
@@ -778,6 +920,7 @@ def fixed_step_sweep(
         min_contact_axle=cat("min_contact_axle"),
         min_contact_x=cat("min_contact_x"),
         max_body_acc=cat("max_body_acc"),
+        max_load_ratio=cat("max_load_ratio"),
         n_steps=max(p_.n_steps for p_ in parts),
         dt=cat("dt"),
     )

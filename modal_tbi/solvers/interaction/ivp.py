@@ -1,7 +1,9 @@
 """The reference path of the coupled train–bridge solver: `scipy.integrate.solve_ivp`.
 
 One speed per call, DOP853 with tight tolerances, restarted at every wheel entry and exit (the
-set of wheels on the span is constant within an integration interval).
+set of wheels on the span is constant within an integration interval).  With a track profile
+the integration starts with the first axle `CoupledProblem.lead_in` ahead of the line and every
+wheel, on the span or off it, follows the profile.
 """
 
 from __future__ import annotations
@@ -36,6 +38,8 @@ class _CoupledRHS:
         self.conv = 1.0 if pb.conv else 0.0
         self.Minv_u = np.linalg.inv(vs.M_u) if vs.n_units else None
         self.n_y = vs.n_units * vs.b
+        a = vs.axle_positions
+        self.track = pb.track(-pb.lead_in - 1.0, pb.L + float(a[-1] - a[0]) + 1.0)
 
     def at(self, t: float, Yv: FloatArray, J: NDArray[np.int_]) -> FloatArray:
         """dY/dt at one time (the `solve_ivp` right-hand side)."""
@@ -53,7 +57,8 @@ class _CoupledRHS:
         n_t = t.size
         q, y = Y[:n_m].T, Y[n_m : n_m + n_y].T.reshape(n_t, nu, b)
         qd, yd = Y[n_m + n_y : 2 * n_m + n_y].T, Y[2 * n_m + n_y :].T.reshape(n_t, nu, b)
-        x = np.clip(v * t[:, None] - vs.axle_positions[J][None, :], 0, pb.L)  # (n_t, n_J)
+        x_all = v * t[:, None] - vs.axle_positions[None, :]  # (n_t, n_w)
+        x = np.clip(x_all[:, J], 0, pb.L)  # (n_t, n_J)
         ph, dph, d2ph = (
             (f(x.ravel()).T.reshape(n_t, J.size, n_m) for f in (ms.phi, ms.dphi, ms.d2phi))
             if J.size
@@ -65,10 +70,18 @@ class _CoupledRHS:
         known = conv * (
             2 * v * np.einsum("tjm,tm->tj", dph, qd) + v * v * np.einsum("tjm,tm->tj", d2ph, q)
         )
+        # every wheel's displacement and velocity (off the span: the rigid ground's profile)
+        w, wd = np.zeros_like(x_all), np.zeros_like(x_all)
+        if self.track is not None:
+            r, dr, d2r = self.track(x_all)
+            w, wd = r, v * dr
+            u, ud = u + r[:, J], ud + v * dr[:, J]
+            known = known + v * v * d2r[:, J]
+        w[:, J], wd[:, J] = u, ud
         force = vs.P[J][None] - (mJ * known + cJ * ud + kJ * u)  # without the m_j phi.q'' term
         ydd = np.zeros((n_t, nu, b))
         if nu:
-            ydd = self._units(J, y, yd, u, ud, force)
+            ydd = self._units(J, y, yd, w, wd, force)
         Mqq = np.diag(pb.Mb)[None] + np.einsum("j,tja,tjb->tab", mJ, ph, ph)
         rq = np.einsum("tjm,tj->tm", ph, force) - pb.Cb * qd - pb.Kb * q
         qdd = np.linalg.solve(Mqq, rq[..., None])[..., 0]
@@ -76,8 +89,9 @@ class _CoupledRHS:
         dY = np.concatenate([qd.T, yd.reshape(n_t, -1).T, qdd.T, ydd.reshape(n_t, -1).T])
         return dY, q, qdd, ydd, contact
 
-    def _units(self, J, y, yd, u, ud, force) -> FloatArray:
-        """Unit accelerations y'' (n_t, n_u, b); subtracts the suspension forces of the wheels
+    def _units(self, J, y, yd, w, wd, force) -> FloatArray:
+        """Unit accelerations y'' (n_t, n_u, b) driven by the displacements and velocities
+        `w`, `wd` (n_t, n_w) of all wheels; subtracts the suspension forces of the wheels of `J`
         with units from `force` (in place)."""
         vs = self.pb.vs
         U = vs.unit_of[J]
@@ -87,12 +101,22 @@ class _CoupledRHS:
             "jb,tjb->tj", cv, yd[:, U[act]]
         )
         fy = -np.einsum("uab,tub->tua", vs.C_u, yd) - np.einsum("uab,tub->tua", vs.K_u, y)
+        allw = np.flatnonzero(vs.unit_of >= 0)
+        kva, cva = vs.kvec[allw], vs.cvec[allw]
         np.add.at(
             fy,
-            (slice(None), U[act]),
-            -(kv[None] * u[:, act, None] + cv[None] * ud[:, act, None]),
+            (slice(None), vs.unit_of[allw]),
+            -(kva[None] * w[:, allw, None] + cva[None] * wd[:, allw, None]),
         )
         return np.einsum("uab,tub->tua", self.Minv_u, fy)
+
+
+def _highest_frequency(pb: CoupledProblem, v: float) -> float:
+    """The bridge's and the vehicles' highest frequency, or the shortest wave of the profile
+    passed at `v`, whichever is higher [Hz]."""
+    irr = pb.irregularity
+    f_track = 0.0 if irr is None else v / irr.shortest_wavelength
+    return max(pb.highest_frequency(), f_track)
 
 
 def _breaks(pb: CoupledProblem, v: float) -> tuple[float, FloatArray]:
@@ -104,6 +128,25 @@ def _breaks(pb: CoupledProblem, v: float) -> tuple[float, FloatArray]:
     breaks = np.unique(np.concatenate([ev[(ev > 0) & (ev < t_end)], [t_end]]))
     keep = np.concatenate([[True], np.diff(breaks) > 1e-9 * t_end])
     return t_end, breaks[keep]
+
+
+def _max_load_ratio(max_dq, contact, J, P) -> None:
+    """Update (in place) the largest |F_j - P_j| / P_j per axle with an interval's samples."""
+    if J.size:
+        max_dq[J] = np.maximum(max_dq[J], np.abs(contact / P[J][None] - 1.0).max(axis=0))
+
+
+def _body_window(vs, L: float, v: float, tt: FloatArray) -> FloatArray:
+    """(n_t, n_u) True while a unit has a wheel on the span (its first wheel entered, its last
+    not yet left): where the car-body acceleration is reported, as on the fixed-step path."""
+    a = vs.axle_positions
+    first = np.full(vs.n_units, np.inf)
+    last = np.full(vs.n_units, -np.inf)
+    has = vs.unit_of >= 0
+    np.minimum.at(first, vs.unit_of[has], a[has])
+    np.maximum.at(last, vs.unit_of[has], a[has])
+    s = v * tt[:, None]
+    return (s >= first[None]) & (s <= last[None] + L)
 
 
 def _min_contact(cmin, contact, J, P, v, tt, a_pos):
@@ -120,18 +163,24 @@ def _integrate(rhs: _CoupledRHS, breaks: FloatArray, h: float, rtol: float, meth
     """Integrate interval by interval (the set of wheels on the span is constant within one)
     and sample every interval at step <= h (both ends included).
 
-    Returns the samples {"t", "q", "qdd", "ydd", "y"} (lists, one entry per interval), the
-    contact minimum (ratio, axle, x), the number of right-hand-side evaluations and the final
-    state.
+    Returns the samples {"t", "q", "qdd", "ydd", "y", "body"} (lists, one entry per interval;
+    "body": the car-body acceleration where `_body_window`, else 0), the contact minimum
+    (ratio, axle, x), the largest Delta Q / Q per axle, the number of right-hand-side
+    evaluations and the final state.  With a profile the run starts at
+    ``-CoupledProblem.lead_in / v``.
     """
     pb, v = rhs.pb, rhs.v
     a_pos, P = pb.vs.axle_positions, pb.vs.P
     n_m, n_y = pb.ms.n_modes, rhs.n_y
-    f_hi = pb.highest_frequency()
+    f_hi = _highest_frequency(pb, v)
     Y = np.zeros(2 * (n_m + n_y))
-    t0 = 0.0
-    samples: dict[str, list] = {k: [] for k in ("t", "q", "qdd", "ydd", "y")}
+    t0 = -pb.lead_in / v
+    if t0 < 0:
+        breaks = np.concatenate([[0.0], breaks])
+    samples: dict[str, list] = {k: [] for k in ("t", "q", "qdd", "ydd", "y", "body")}
     cmin = (np.inf, 0, 0.0)
+    max_dq = np.zeros(P.size)
+    body = pb.vs.body_dof
     nfev = 0
     for tb in breaks:
         tm = 0.5 * (t0 + tb)
@@ -159,10 +208,14 @@ def _integrate(rhs: _CoupledRHS, breaks: FloatArray, h: float, rtol: float, meth
         samples["qdd"].append(qdd)
         samples["ydd"].append(ydd)
         samples["y"].append(sol.sol(tt)[n_m : n_m + n_y].T)
+        if body is not None and pb.vs.n_units:
+            inside = _body_window(pb.vs, pb.L, v, tt)
+            samples["body"].append(np.where(inside, np.abs(ydd[:, :, body]), 0.0))
         cmin = _min_contact(cmin, contact, J, P, v, tt, a_pos)
+        _max_load_ratio(max_dq, contact, J, P)
         Y = sol.y[:, -1]
         t0 = tb
-    return samples, cmin, nfev, Y
+    return samples, cmin, max_dq, nfev, Y
 
 
 def _sampled_peaks(t: FloatArray, Q: FloatArray, QDD: FloatArray, phi_obs: FloatArray, h: float):
@@ -199,8 +252,8 @@ def ivp(
     n_m, n_y = ms.n_modes, vs.n_units * vs.b
     rhs = _CoupledRHS(pb, v)
     t_end, breaks = _breaks(pb, v)
-    h = 1.0 / (samples_per_period * pb.highest_frequency())
-    samples, cmin, nfev, Y = _integrate(rhs, breaks, h, rtol, method)
+    h = 1.0 / (samples_per_period * _highest_frequency(pb, v))
+    samples, cmin, max_dq, nfev, Y = _integrate(rhs, breaks, h, rtol, method)
     t = np.concatenate(samples["t"])
     Q = np.concatenate(samples["q"])
     QDD = np.concatenate(samples["qdd"])
@@ -209,7 +262,7 @@ def ivp(
     free_vibration_tail(ms, pb.zeta, q_end[None], qd_end[None], phi_obs, best, best_t, t_end)
     max_body = None
     if vs.body_dof is not None and vs.n_units:
-        max_body = np.array([np.abs(np.concatenate(samples["ydd"])[:, :, vs.body_dof]).max()])
+        max_body = np.array([np.concatenate(samples["body"]).max()])
     return PeakResult(
         acceleration=best[2],
         displacement=best[0],
@@ -219,6 +272,7 @@ def ivp(
         min_contact_axle=np.array([cmin[1]]),
         min_contact_x=np.array([cmin[2]]),
         max_body_acc=max_body,
+        max_load_ratio=max_dq[None],
         n_steps=nfev,
         dt=np.array([h]),
         history={
@@ -226,6 +280,7 @@ def ivp(
             "q": Q.T,
             "qdd": QDD.T,
             "y": np.concatenate(samples["y"]).T,
+            "ydd": np.concatenate(samples["ydd"]).reshape(t.size, -1).T,
             "t_exit": float(t_end),
             "q_exit": np.array(q_end, dtype=float),
             "qd_exit": np.array(qd_end, dtype=float),

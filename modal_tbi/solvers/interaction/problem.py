@@ -7,7 +7,13 @@ wheel ``j`` is on the span its displacement follows the deck, ``u_j = phi(x_j) .
     u_j'  = phi . q' + v phi' . q
     u_j'' = phi . q'' + 2 v phi' . q' + v^2 phi'' . q        (convective terms: v phi', v^2 phi'')
 
-Off the span wheels ride rigid, smooth ground (u_j = 0).  Substituting the constraint into the
+Off the span wheels ride rigid ground (u_j = 0).
+
+Track irregularities (`modal_tbi.excitation.Irregularity`, optional): the wheel displacement is
+``w_j = u_j + r(x_j)`` on and off the span, so r, v r' and v^2 r'' add to the wheel's
+displacement, velocity and acceleration (still no loss of contact: the wheels stay on the
+rail).  The vehicles then start at rest ``lead_in`` ahead of the deck and run over the profile
+on rigid ground until they reach it.  Substituting the constraint into the
 bridge equations ``M_b q'' + C_b q' + K_b q = sum_j phi_j F_j`` and the unit equations gives
 time-varying M, C, K (non-symmetric with the convective terms, which ``convective=False``
 drops for comparison with codes that neglect them).  Vehicles start in static equilibrium on
@@ -43,6 +49,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from ...excitation.track import Evaluator, Irregularity
 from ...modes import ModeShapes
 from ..peaks import PeakResult
 from .fixed_step import fixed_step
@@ -56,9 +63,20 @@ class CoupledProblem:
     """A bridge (modes) and a train (vehicle system) ready to integrate."""
 
     def __init__(
-        self, modes: ModeShapes, vehicles: VehicleSystem, zeta: FloatArray, convective: bool = True
+        self,
+        modes: ModeShapes,
+        vehicles: VehicleSystem,
+        zeta: FloatArray,
+        convective: bool = True,
+        irregularity: Irregularity | None = None,
+        deck_start: float = 0.0,
     ) -> None:
+        """`irregularity`: the track profile (None or smooth: none); `deck_start`: where the
+        deck starts on the solvers' line (the track approach's length ahead of it, 0 without
+        one) [m], the origin of the profile's coordinate."""
         self.ms = modes
+        self.irregularity = None if irregularity is None or irregularity.smooth else irregularity
+        self.deck_start = float(deck_start)
         self.vs = vehicles
         self.zeta = np.asarray(zeta, dtype=float)
         self.conv = bool(convective)
@@ -66,6 +84,22 @@ class CoupledProblem:
         self.Mb = modes.modal_mass
         self.Cb = 2 * self.zeta * modes.omega * modes.modal_mass
         self.Kb = modes.omega**2 * modes.modal_mass
+
+    def track(self, x_lo: float, x_hi: float) -> Evaluator | None:
+        """r, r', r'' of the profile at positions of the solvers' line within [x_lo, x_hi]
+        (`Irregularity.evaluator`), None on smooth track."""
+        irr = self.irregularity
+        if irr is None:
+            return None
+        ev = irr.evaluator(x_lo - self.deck_start, x_hi - self.deck_start)
+        return lambda x: ev(np.asarray(x, dtype=float) - self.deck_start)
+
+    @property
+    def lead_in(self) -> float:
+        """Track run ahead of the solvers' line before the first axle reaches it [m] (0 on
+        smooth track: the vehicles start at rest at its start)."""
+        irr = self.irregularity
+        return 0.0 if irr is None else max(0.0, irr.lead_in - self.deck_start)
 
     def highest_frequency(self) -> float:
         """Highest frequency to resolve [Hz]: bridge modes and vehicle units on rigid track."""
