@@ -11,6 +11,8 @@ from numpy.typing import ArrayLike, NDArray
 from .. import _limits
 from ..bridges import Bridge
 from ..errors import bad_value
+from ..excitation.profiles import Profile
+from ..excitation.track import NO_VEHICLE, Irregularity, as_irregularity, describe
 from ..modes.approach import DEFAULT_APPROACH_LENGTH
 from ..results import Peak, RunInfo, TimeResponse
 from ..solvers.load_models import LoadModel, get_load_model
@@ -53,6 +55,8 @@ def simulate(
     ivp_samples_per_period: float = 60.0,
     limits: _limits.Limits | None = None,
     approach_length: float = DEFAULT_APPROACH_LENGTH,
+    irregularity: Irregularity | Profile | str | Path | None = None,
+    lead_in: float | None = None,
 ) -> TimeResponse:
     """Deck response to one passage of `train` at `speed`.
 
@@ -102,6 +106,10 @@ def simulate(
         The track approach onto a deck whose ends move, as in `sweep` (0: the wheel path jumps
         onto the deck).  With an approach the history starts with the first axle on it, at
         t = -(approach length) / speed < 0 (t = 0: the first axle reaches the deck).
+    irregularity, lead_in
+        Track profile and lead-in, as in `sweep` (interaction models; moving forces ignore
+        it).  The history starts when the first axle reaches the solvers' line (the vehicles'
+        run over the lead-in is not part of it).
 
     Returns
     -------
@@ -110,6 +118,9 @@ def simulate(
         ``info.extra["warnings"]``.
     """
     lm = get_load_model(model)
+    irr = as_irregularity(irregularity, lead_in)
+    if irr is not None and not lm.interaction:
+        raise bad_value("model", model, NO_VEHICLE)
     check_method(method)
     check_steps(steps_per_period)
     limits = _limits.resolve(limits)
@@ -147,6 +158,7 @@ def simulate(
             limits,
             records,
             t_stop,
+            irr,
         )
     return _simulate_mf(s, tr, v, zeta_add, dt, t_stop, records)
 
@@ -263,14 +275,15 @@ def _history_until(h: dict, s: Setup, P: FloatArray, dt: float, t_end: float) ->
     if "contact" in h:
         static = np.repeat(np.asarray(P, dtype=float)[:, None], n_more, axis=1)
         out["contact"] = np.hstack([h["contact"], static])
-    if "y" in h:
-        y = np.asarray(h["y"])
-        out["y"] = np.hstack([y, np.full((y.shape[0], n_more), np.nan)])
+    for key in ("y", "ydd"):
+        if key in h:
+            y = np.asarray(h[key])
+            out[key] = np.hstack([y, np.full((y.shape[0], n_more), np.nan)])
     return out
 
 
 #: the history rows with time along their last axis
-_TIME_ROWS = ("q", "qdd", "contact", "y")
+_TIME_ROWS = ("q", "qdd", "contact", "y", "ydd")
 
 
 def _simulate_tbi(
@@ -287,10 +300,11 @@ def _simulate_tbi(
     limits: _limits.Limits | None = None,
     records: list[dict] | None = None,
     t_end: float | None = None,
+    irr: Irregularity | None = None,
 ) -> TimeResponse:
     """Interaction models: the coupled history (fixed-step or ivp) up to `t_end` (the bridge's
     exact free vibration after the last wheel leaves) and its peaks."""
-    pb = coupled_problem(s, tr, lm, convective, sim_wheel_mass)
+    pb = coupled_problem(s, tr, lm, convective, sim_wheel_mass, irr)
     if method == "ivp":
         pk = pb.ivp(float(v[0]), s.phi_obs, samples_per_period=ivp_spp)
     else:
@@ -314,6 +328,7 @@ def _simulate_tbi(
         vehicle_notes=pb.vs.notes,
         contact_loss=events,
         warnings=[] if records is None else records,
+        **({"irregularity": describe(irr)} if irr is not None else {}),
     )
     info = RunInfo(**{**info.to_dict(), "method": method, "success": ok, "message": msg})
     return TimeResponse(
@@ -331,6 +346,8 @@ def _simulate_tbi(
         info=info,
         contact_forces=h.get("contact"),
         vehicle_dofs=h.get("y"),
+        vehicle_accelerations=h.get("ydd"),
+        max_load_ratio=None if pk.max_load_ratio is None else pk.max_load_ratio[0],
         min_contact_ratio=float(pk.min_contact_ratio[0]),
         max_body_acc=None if pk.max_body_acc is None else float(pk.max_body_acc[0]),
     )

@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import _limits
+from ..excitation.track import Irregularity
 from ..solvers.interaction import CoupledProblem, fixed_step_sweep
 from ..solvers.load_models import LoadModel
 from ..solvers.moving_forces import mf_resources, solve_modal
@@ -49,11 +50,24 @@ def _contributing_modes(s: Setup):
 
 
 def coupled_problem(
-    s: Setup, train: Train, lm: LoadModel, convective: bool, sim_wheel_mass: bool
+    s: Setup,
+    train: Train,
+    lm: LoadModel,
+    convective: bool,
+    sim_wheel_mass: bool,
+    irregularity: Irregularity | None = None,
 ) -> CoupledProblem:
-    """The bridge modes of `s` coupled to the vehicle system of `lm` for `train`."""
+    """The bridge modes of `s` coupled to the vehicle system of `lm` for `train` (on the track
+    profile `irregularity`, in deck coordinates)."""
     vs = lm.build(train, sim_wheel_mass=sim_wheel_mass)
-    return CoupledProblem(s.solver_modes, vs, s.zeta, convective=convective)
+    return CoupledProblem(
+        s.solver_modes,
+        vs,
+        s.zeta,
+        convective=convective,
+        irregularity=irregularity,
+        deck_start=s.lead,
+    )
 
 
 def on_deck(pk: PeakResult, v: FloatArray, lead: float) -> PeakResult:
@@ -89,10 +103,12 @@ def sweep_peaks(
     n_workers: int,
     limits: _limits.Limits | None = None,
     v_ref: float | None = None,
+    irregularity: Irregularity | None = None,
 ) -> PeakResult:
     """Peaks of `train` at the speeds `v` [m/s] under load model `lm` (interaction models:
     the step in train position set by `v_ref`, default the lowest speed; see
-    `fixed_step_sweep`)."""
+    `fixed_step_sweep`; on the track profile `irregularity`, which moving forces ignore: a
+    profile needs a vehicle)."""
     if not lm.interaction:
         modes, zeta, phi_obs = _contributing_modes(s)
         parts = []
@@ -114,6 +130,6 @@ def sweep_peaks(
             for p in parts[0]
         }
         return on_deck(PeakResult.from_search(search), v, s.lead)
-    pb = coupled_problem(s, train, lm, convective, sim_wheel_mass)
+    pb = coupled_problem(s, train, lm, convective, sim_wheel_mass, irregularity)
     pk = fixed_step_sweep(pb, v, s.phi_obs, steps_per_period, n_workers, limits=limits, v_ref=v_ref)
     return on_deck(pk, v, s.lead)

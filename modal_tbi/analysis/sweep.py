@@ -11,11 +11,13 @@ from functools import partial
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from .. import _limits
 from ..bridges import Bridge
 from ..errors import AccuracyWarning, ContactLossWarning, SpeedRangeEdgeWarning, bad_value
+from ..excitation.profiles import Profile
+from ..excitation.track import NO_VEHICLE, Irregularity, as_irregularity, describe
 from ..modes.approach import DEFAULT_APPROACH_LENGTH
 from ..results import ModelSweep, RunInfo, SweepResult
 from ..solvers import _compiled as compiled_kernels
@@ -39,6 +41,8 @@ from .setup import (
 )
 from .solve import coupled_problem, mf_speed_chunks, sweep_peaks
 
+FloatArray = NDArray[np.float64]
+
 
 def sweep(
     bridge: Bridge | str | Path,
@@ -61,6 +65,8 @@ def sweep(
     refine_threshold: float = refine_.THRESHOLD,
     step_check: bool | None = None,
     approach_length: float = DEFAULT_APPROACH_LENGTH,
+    irregularity: Irregularity | Profile | str | Path | None = None,
+    lead_in: float | None = None,
 ) -> SweepResult:
     """Peak deck acceleration and displacement per speed (and per train for a set).
 
@@ -110,6 +116,15 @@ def sweep(
         on an elastic foundation hinged to the deck end; `modal_tbi.modes.approach`); default
         0.845 m (two 60E1 rails on 100 MN/m^2, the modulus an assumption); 0: the wheel path
         jumps onto the deck (no approach).  Decks whose ends do not move are unaffected.
+    irregularity : Irregularity, Profile or profile file, optional
+        Track profile r(x) (deck coordinates, positive downward) that every wheel of the
+        interaction models follows, on the deck and on the rigid track ahead of it
+        (`modal_tbi.excitation`); moving forces beside them stay the smooth-track baseline (a
+        profile needs a vehicle; MF alone with a profile is an error).  Default: smooth
+        track.
+    lead_in : float, optional
+        Track run ahead of the deck over the profile before the first axle reaches it [m]
+        (default `excitation.track.DEFAULT_LEAD_IN`, 100 m).
     step_check : bool, optional
         Interaction models: estimate the time-step error a posteriori by rerunning, per
         train, the lowest speed (the coarsest step in time) and the speeds of the largest
@@ -126,9 +141,7 @@ def sweep(
         Warnings (`AccuracyWarning`, `PlausibilityWarning`, `SpeedRangeEdgeWarning`) are
         also recorded in ``info.extra["warnings"]``.
     """
-    lms = [get_load_model(m) for m in models]
-    if not lms:
-        raise bad_value("models", list(models), "give at least one model, e.g. MF")
+    lms, irr = _models_and_profile(models, irregularity, lead_in)
     limits = _limits.resolve(limits)
     where = dict(limits=limits, approach_length=approach_length)
     s = setup(bridge, n_modes, fmax, zeta_add, points, deck_max, **where)
@@ -141,7 +154,7 @@ def sweep(
         raise bad_value("samples_per_period", samples_per_period, "use at least 4")
     n_workers = workers or min(4, os.cpu_count() or 1)
     _check_resources(
-        s, lms, trains, v, n_workers, steps_per_period, limits, (convective, sim_wheel_mass)
+        s, lms, trains, v, n_workers, steps_per_period, limits, (convective, sim_wheel_mass, irr)
     )
     records = input_warnings(
         s,
@@ -158,6 +171,7 @@ def sweep(
         steps_per_period=steps_per_period,
         n_workers=n_workers,
         limits=limits,
+        irregularity=irr,
     )
     one = partial(_job, s, v, options, refine_threshold if refine else None, bool(step_check))
     jobs = [(lm, tr) for lm in lms for tr in trains]
@@ -191,6 +205,7 @@ def sweep(
         **({"deck_max": "envelope"} if s.envelope is not None else {}),
         **({"refine": _refine_info(out, refine_threshold)} if refine else {}),
         **({"step_check": checks} if checks else {}),
+        **({"irregularity": describe(irr)} if irr is not None else {}),
     )
     if messages:
         info = RunInfo(**{**info.to_dict(), "success": False, "message": "; ".join(messages)})
@@ -203,6 +218,19 @@ def sweep(
         results=results,
         info=info,
     )
+
+
+def _models_and_profile(
+    models, irregularity, lead_in
+) -> tuple[list[LoadModel], Irregularity | None]:
+    """The load models and the track profile of a sweep (a profile needs a vehicle)."""
+    lms = [get_load_model(m) for m in models]
+    irr = as_irregularity(irregularity, lead_in)
+    if irr is not None and not any(lm.interaction for lm in lms):
+        raise bad_value("models", list(models), NO_VEHICLE)
+    if not lms:
+        raise bad_value("models", list(models), "give at least one model, e.g. MF")
+    return lms, irr
 
 
 _SKIPPED_CHECK = (
@@ -421,11 +449,19 @@ def _model_sweep(
         displacement_time=stack("displacement_time"),
         min_contact_ratio=stack("min_contact_ratio", transpose=False),
         max_body_acc=stack("max_body_acc", transpose=False),
+        max_load_ratio=_max_over_axles(pks),
         contact_loss=tuple(events),
         refined=tuple(p for _, _, found, *_ in part for p in found),
     )
     message = f"{lm.name}: loss of contact at {len(events)} train/speed case(s)" if events else ""
     return sweep_, message
+
+
+def _max_over_axles(pks: list[PeakResult]) -> FloatArray | None:
+    """Delta Q / Q per train and speed: the largest over the axles (n_trains, n_speeds)."""
+    if pks[0].max_load_ratio is None:
+        return None
+    return np.stack([pk.max_load_ratio.max(axis=1) for pk in pks])
 
 
 def _check_resources(
@@ -436,7 +472,7 @@ def _check_resources(
     n_workers: int,
     steps_per_period: float,
     limits: _limits.Limits,
-    options_tbi: tuple[bool, bool],
+    options_tbi: tuple,
 ) -> None:
     """Refuse the sweep before it starts if its estimated memory or work is beyond `limits`.
 
@@ -446,13 +482,13 @@ def _check_resources(
     of all jobs adds up.
     """
     n_obs = s.x_obs.size
-    convective, sim_wheel_mass = options_tbi
+    convective, sim_wheel_mass, irr = options_tbi
     n_proc = max(1, min(n_workers, v.size // 8))
     mf_mem, mf_ev, tbi_mem, tbi_ev = [], 0.0, [0.0], 0.0
     for lm in lms:
         for tr in trains:
             if lm.interaction:
-                pb = coupled_problem(s, tr, lm, convective, sim_wheel_mass)
+                pb = coupled_problem(s, tr, lm, convective, sim_wheel_mass, irr)
                 mem, ev, n_steps = fixed_step_resources(
                     pb, v, n_obs, steps_per_period, n_processes=n_proc
                 )

@@ -129,6 +129,24 @@ def _speeds(text: str, flag: str = "--speeds") -> np.ndarray:
     return v
 
 
+def _profile(text: str | None) -> str | None:
+    """--profile: a profile file (checked to exist here; read by the analysis)."""
+    if text is None:
+        return None
+    p = Path(text)
+    if not p.is_file():
+        raise bad_value("--profile", text, "no such file: give a .toml or .csv profile file")
+    return text
+
+
+def _wavelengths(text: str) -> tuple[float, float]:
+    try:
+        lo, hi = (float(x) for x in text.split(","))
+    except ValueError:
+        raise bad_value("--wavelengths", text, "give MIN,MAX in m, e.g. 1,80") from None
+    return lo, hi
+
+
 def _zeta_add(pct: float) -> float:
     if not math.isfinite(pct) or pct < 0 or pct >= 50:
         raise bad_value(
@@ -217,6 +235,8 @@ def _cmd_run(a) -> int:
         sim_wheel_mass=not a.no_sim_wheel_mass,
         steps_per_period=a.steps_per_period,
         approach_length=a.approach_length,
+        irregularity=_profile(a.profile),
+        lead_in=a.lead_in,
     )
     if out:
         r.write(out)
@@ -235,6 +255,8 @@ def _cmd_run(a) -> int:
             print(f"  min contact force / static load = {r.min_contact_ratio:.3f}")
         if r.max_body_acc is not None:
             print(f"  max car-body acceleration = {r.max_body_acc:.4g} m/s^2")
+        if r.max_load_ratio is not None:
+            print(f"  max Delta Q / Q = {r.max_load_ratio.max():.3f}")
         if not r.info.success:
             print(f"  WARNING: {r.info.message}")
     return 0
@@ -262,6 +284,8 @@ def _cmd_sweep(a) -> int:
         steps_per_period=a.steps_per_period,
         refine=a.refine,
         approach_length=a.approach_length,
+        irregularity=_profile(a.profile),
+        lead_in=a.lead_in,
     )
     if out:
         r.write(out)
@@ -299,6 +323,8 @@ def _cmd_sweep(a) -> int:
                 print(f"      min contact force / static load = {res.min_contact_ratio.min():.3f}")
             if res.max_body_acc is not None:
                 print(f"      max car-body acceleration = {res.max_body_acc.max():.4g} m/s^2")
+            if res.max_load_ratio is not None:
+                print(f"      max Delta Q / Q = {res.max_load_ratio.max():.3f}")
             if "reduction_vs_mf" in doc["results"][m]:
                 print(f"      reduction vs MF = {100 * doc['results'][m]['reduction_vs_mf']:.1f} %")
             if len(r.train_names) > 1:
@@ -606,6 +632,80 @@ def _cmd_check(a) -> int:
     return 0
 
 
+def _cmd_monte_carlo(a) -> int:
+    from ..studies.monte_carlo import monte_carlo
+
+    out = _check_out(a.out, a.force, "--out", (".json", ".npz"))
+    plot = _check_out(a.plot, a.force, "--plot")
+    v = _speeds(a.speeds)
+    r = monte_carlo(
+        _check_source(a.bridge, "bridge"),
+        _check_source(a.train, "train"),
+        v,
+        model=a.model,
+        spectrum=a.spectrum,
+        n_realisations=a.realisations,
+        seed=a.seed,
+        wavelengths=_wavelengths(a.wavelengths),
+        n_waves=a.n_waves,
+        **({} if a.lead_in is None else {"lead_in": a.lead_in}),
+        points=_points(a.points),
+        n_modes=a.n_modes,
+        fmax=a.fmax,
+        zeta_add=_zeta_add(a.zeta_add),
+        steps_per_period=a.steps_per_period,
+        fractile=a.fractile,
+        confidence=a.confidence,
+        maintenance=a.maintenance,
+        executor=a.scheduler,
+        workers=a.workers,
+        checkpoint=a.checkpoint,
+        progress=_progress(a),
+    )
+    if out:
+        r.write(out)
+    if plot:
+        from ..plotting import plot_monte_carlo, save
+
+        save(plot_monte_carlo(r), plot)
+    if a.json:
+        print(_json.dumps(r.to_dict()))
+        return 0
+    _print_monte_carlo(r)
+    return 0
+
+
+def _print_monte_carlo(r) -> None:
+    kmh = r.speed * KMH_PER_MS
+    print(
+        f"{r.bridge} / {r.train} / {r.model} on {r.spectrum} track: {r.n_realisations} "
+        f"profiles (seed {r.seed}), {kmh.size} speeds {kmh[0]:g}-{kmh[-1]:g} km/h"
+    )
+    labels = {
+        "acceleration": ("deck |a|", "m/s^2"),
+        "displacement": ("deck |w|", "m"),
+        "body_acceleration": ("car body |a|", "m/s^2"),
+        "load_ratio": ("Delta Q / Q", "-"),
+    }
+    for q, (label, unit) in labels.items():
+        if q not in r.samples:
+            continue
+        st = r.statistics(q)
+        i = int(np.argmax(st.fractile))
+        print(
+            f"  {label}: smooth {r.smooth[q].max():.4g}, mean {st.mean[i]:.4g} "
+            f"[{st.mean_low[i]:.4g}, {st.mean_high[i]:.4g}], std {st.std[i]:.3g}, "
+            f"{100 * st.p:g} % fractile {st.fractile[i]:.4g} {unit} at {kmh[i]:g} km/h"
+        )
+    chk = r.phi2_check()
+    verdict = "covers" if chk["conservative"] else "does NOT cover"
+    print(
+        f"  EN 1991-2 Annex C: {chk['weight']:g} phi'' = {np.max(chk['allowance']):.3f} "
+        f"{verdict} the simulated increase (up to {np.max(chk['simulated']):.3f} of the static "
+        f"displacement, worst at {chk['worst_speed_kmh']:g} km/h)"
+    )
+
+
 COMMANDS = {
     "bridges": _cmd_bridges,
     "trains": _cmd_trains,
@@ -617,4 +717,5 @@ COMMANDS = {
     "damping-curve": _cmd_damping_curve,
     "span-sweep": _cmd_span_sweep,
     "check": _cmd_check,
+    "monte-carlo": _cmd_monte_carlo,
 }

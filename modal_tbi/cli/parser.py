@@ -6,12 +6,15 @@ Flags and sub-command names are a contract with users' scripts: add, never renam
 from __future__ import annotations
 
 import argparse
+import math
 
 from .._version import __version__
 from ..analysis.setup import TBI_METHODS
 from ..analysis.speeds import FREIGHT_SPEED_BAND_KMH
 from ..codes.erri_d214 import SPEED_BAND_KMH
 from ..errors import InvalidModelError
+from ..excitation.io import SPECTRA
+from ..excitation.track import DEFAULT_LEAD_IN
 from ..modes.approach import DEFAULT_APPROACH_LENGTH, check_approach_length
 from ..solvers.load_models import MODELS
 from ..studies.damping_fit import CRITERIA
@@ -151,6 +154,111 @@ def _analysis_args(p: argparse.ArgumentParser) -> None:
         default=10.0,
         help="interaction models: fixed steps per period of the highest frequency",
     )
+    _profile_args(p)
+
+
+def _lead_in(text: str) -> float:
+    """argparse type of --lead-in: a length > 0 [m]."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (value > 0 and math.isfinite(value)):
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not a length > 0 in m: give e.g. {DEFAULT_LEAD_IN:g} (the default)"
+        )
+    return value
+
+
+def _profile_args(p: argparse.ArgumentParser, profile: bool = True) -> None:
+    if profile:
+        p.add_argument(
+            "--profile",
+            metavar="FILE",
+            help="interaction models: track profile the wheels follow (.toml: sinusoid, dip, "
+            "step, random; .csv: x_m,r_m[,dr,d2r]); default smooth track",
+        )
+    p.add_argument(
+        "--lead-in",
+        type=_lead_in,
+        default=None,
+        metavar="M",
+        help=f"track run over the profile ahead of the deck [m] (default {DEFAULT_LEAD_IN:g})",
+    )
+
+
+def _probability(text: str) -> float:
+    """argparse type of --fractile / --confidence: 0 < p < 1."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not 0 < value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a probability: give e.g. 0.95")
+    return value
+
+
+def _monte_carlo_command(sub) -> None:
+    p = sub.add_parser(
+        "monte-carlo", help="peak statistics over random track profiles (irregularities)"
+    )
+    p.add_argument("bridge", help="catalogue name or bridge TOML file")
+    p.add_argument("train", help="catalogue name, regular:N,d,P, or train TOML/CSV file")
+    p.add_argument("--speeds", required=True, metavar="START:STOP:STEP", help="speeds [km/h]")
+    p.add_argument("--model", default="SIM", help="interaction model (MM, QC, SIM, RB1, RB2)")
+    p.add_argument(
+        "--spectrum",
+        default="german-low",
+        choices=list(SPECTRA),
+        help="vertical track spectrum (German high-speed low/high disturbance, FRA classes)",
+    )
+    p.add_argument(
+        "--realisations", type=_positive_int, default=20, help="number of random profiles"
+    )
+    p.add_argument("--seed", type=int, default=0, help="seed of the profiles (>= 0)")
+    p.add_argument(
+        "--wavelengths",
+        default="1,80",
+        metavar="MIN,MAX",
+        help="wavelength band of the profiles [m]",
+    )
+    p.add_argument("--n-waves", type=_positive_int, default=1000, help="cosines per profile")
+    _profile_args(p, profile=False)
+    p.add_argument(
+        "--fractile", type=_probability, default=0.95, help="fractile reported per speed"
+    )
+    p.add_argument("--confidence", type=_probability, default=0.95, help="level of the intervals")
+    p.add_argument(
+        "--maintenance",
+        choices=["careful", "standard"],
+        default="careful",
+        help="EN 1991-2 Annex C comparison: phi''/2 (careful) or phi'' (standard)",
+    )
+    _mode_args(p)
+    p.add_argument(
+        "--zeta-add", type=float, default=0.0, metavar="PCT", help="additional damping [%%]"
+    )
+    p.add_argument("--points", metavar="X1,X2,...", help="output points [m] (default: midspan)")
+    p.add_argument(
+        "--steps-per-period",
+        type=float,
+        default=10.0,
+        help="fixed steps per period of the highest frequency",
+    )
+    p.add_argument("--workers", type=_workers, default=None, help="local worker processes (>= 1)")
+    p.add_argument(
+        "--scheduler", metavar="ADDRESS", type=_address, help="dask.distributed scheduler address"
+    )
+    p.add_argument(
+        "--checkpoint",
+        metavar="FILE",
+        help="JSON-lines checkpoint: an interrupted run resumes from it",
+    )
+    p.add_argument("--out", metavar="FILE", help="write the result (.json, .npz)")
+    p.add_argument("--plot", metavar="PNG", help="write the band of the peaks over speed")
+    p.add_argument("--json", action="store_true", help="print one JSON document on stdout")
+    p.add_argument("--force", action="store_true", help="overwrite existing --out/--plot files")
+    _quiet_arg(p)
 
 
 def _listing_commands(sub) -> None:
@@ -471,4 +579,5 @@ def build_parser() -> argparse.ArgumentParser:
     _study_commands(sub)
     _batch_commands(sub)
     _check_command(sub)
+    _monte_carlo_command(sub)
     return ap

@@ -69,16 +69,24 @@ def _number(data: dict[str, Any], key: str, p: Path, default: float = 0.0) -> fl
     return float(value)
 
 
-def _spectrum(name: Any, p: Path):
+def spectrum_function(name: str):
+    """The one-sided density S(Omega) of a spectrum named in `SPECTRA`."""
     if name not in SPECTRA:
         hint = closest_name(str(name), list(SPECTRA))
         did = f"did you mean {hint!r}? " if hint else ""
-        raise DataFileError(
-            f"{p}: field 'spectrum' = {short_repr(name)}: {did}use one of {', '.join(SPECTRA)}"
+        raise InvalidModelError(
+            f"spectrum={short_repr(name)} is not known: {did}use one of {', '.join(SPECTRA)}"
         )
     if name.startswith("german-"):
         return german_spectrum(name.split("-")[1])
     return fra_spectrum(int(name.split("-")[1]))
+
+
+def _spectrum(name: Any, p: Path):
+    try:
+        return spectrum_function(name)
+    except InvalidModelError as exc:
+        raise DataFileError(f"{p}: field 'spectrum': {exc}") from None
 
 
 def _build(data: dict[str, Any], kind: str, p: Path) -> Profile:
@@ -176,3 +184,20 @@ def profile_from_csv(path: str | PathLike[str]) -> SampledProfile:
         return SampledProfile(values[:, 0], values[:, 1], name=p.stem, **extra)
     except InvalidModelError as exc:
         raise DataFileError(f"{p}: {exc}") from None
+
+
+def load_profile(path: str | PathLike[str]) -> Profile:
+    """A profile file by its suffix: ``.toml`` (`profile_from_toml`) or ``.csv``
+    (`profile_from_csv`)."""
+    if isinstance(path, Profile):
+        return path
+    if not isinstance(path, (str, PathLike)):
+        raise InvalidModelError(
+            f"irregularity={short_repr(path)}: give a Profile or a .toml / .csv profile file"
+        )
+    p = Path(path)
+    if p.suffix.lower() == ".csv":
+        return profile_from_csv(p)
+    if p.suffix.lower() == ".toml":
+        return profile_from_toml(p)
+    raise DataFileError(f"{p}: a profile file ends in .toml or .csv: rename it or convert it")

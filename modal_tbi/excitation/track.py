@@ -34,10 +34,22 @@ from .profiles import Profile, RandomProfile, SampledProfile, ZeroProfile
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["DEFAULT_LEAD_IN", "Irregularity", "shortest_wavelength"]
+__all__ = [
+    "DEFAULT_LEAD_IN",
+    "NO_VEHICLE",
+    "Irregularity",
+    "as_irregularity",
+    "describe",
+    "shortest_wavelength",
+]
 
 #: the default lead-in ahead of the deck [m] (see the module docstring)
 DEFAULT_LEAD_IN = 100.0
+#: the fix of a profile given to moving forces alone
+NO_VEHICLE = (
+    "moving forces have no vehicle to follow a track profile: use an interaction model "
+    "(MM, QC, SIM, RB1, RB2)"
+)
 #: tabulation nodes per shortest wavelength of a random profile
 NODES_PER_WAVELENGTH = 16.0
 
@@ -135,3 +147,33 @@ class Irregularity:
             return tuple(np.where(before, 0.0, f(xx)) for f in (poly, d1, d2))
 
         return evaluate
+
+
+def as_irregularity(value, lead_in: float | None = None) -> Irregularity | None:
+    """The irregularity an analysis was given: None (smooth track), an `Irregularity`, a
+    `Profile` or a profile file (``.toml`` or ``.csv``, `modal_tbi.excitation.io`); `lead_in`
+    [m] replaces the default (or the given Irregularity's) lead-in."""
+    if value is None:
+        if lead_in is not None:
+            raise bad_value("lead_in", lead_in, "a lead-in needs a track profile: give one")
+        return None
+    if isinstance(value, Irregularity):
+        return value if lead_in is None else Irregularity(value.profile, lead_in)
+    if not isinstance(value, Profile):
+        from .io import load_profile
+
+        value = load_profile(value)
+    return Irregularity(value, DEFAULT_LEAD_IN if lead_in is None else lead_in)
+
+
+def describe(irr: Irregularity | None) -> dict | None:
+    """What a run's info records of its irregularity (None on smooth track)."""
+    if irr is None:
+        return None
+    p = irr.profile
+    doc = {"profile": p.name, "type": type(p).__name__, "lead_in_m": irr.lead_in}
+    doc["shortest_wavelength_m"] = irr.shortest_wavelength
+    if isinstance(p, RandomProfile):
+        doc["std_m"] = math.sqrt(p.variance)
+        doc["n_waves"] = int(p.omega.size)
+    return doc

@@ -17,6 +17,7 @@ from .studies import (
     plot_half_normal,
     plot_interaction,
     plot_marginal_means,
+    plot_monte_carlo,
     plot_normal,
     plot_span_sweep,
 )
@@ -31,6 +32,7 @@ __all__ = [
     "plot_interaction",
     "plot_marginal_means",
     "plot_modes",
+    "plot_monte_carlo",
     "plot_normal",
     "plot_passage",
     "plot_span_sweep",

@@ -268,3 +268,51 @@ def plot_span_sweep(rows: list[dict[str, Any]], *, axs=None):
     train = rows[0].get("train", "")
     axs[0].figure.suptitle(f"peak deck acceleration per span, {train} (f1 mid-band, EN damping)")
     return axs
+
+
+#: axis labels of the Monte Carlo quantities
+_MC_LABELS = {
+    "acceleration": "peak deck acceleration [m/s²]",
+    "displacement": "peak deck displacement [mm]",
+    "body_acceleration": "peak car-body acceleration [m/s²]",
+    "load_ratio": "largest ΔQ/Q [-]",
+    "min_contact_ratio": "smallest contact force / static load [-]",
+}
+
+
+def plot_monte_carlo(result, quantity: str = "acceleration", *, ax=None):
+    """The band of a Monte Carlo result over speed: every realisation (thin), the mean with
+    its interval, the fractile, and the smooth-track curve; the EN 1990 A2 deck limits for
+    the deck acceleration.
+
+    Parameters
+    ----------
+    result : MonteCarloResult
+        Output of `modal_tbi.studies.monte_carlo.monte_carlo`.
+    quantity : str
+        One of ``result.samples``.
+    ax : matplotlib Axes, optional
+    """
+    ax = _axes(ax)
+    st = result.statistics(quantity)
+    scale = 1e3 if quantity == "displacement" else 1.0
+    kmh = result.speed * QUANTITIES["speed"][3]
+    for row in result.samples[quantity]:
+        ax.plot(kmh, scale * row, color="0.75", lw=0.6, gid="realisation")
+    ax.fill_between(
+        kmh, scale * st.mean_low, scale * st.mean_high, alpha=0.35, label="mean, interval"
+    )
+    ax.plot(kmh, scale * st.mean, lw=1.5, gid="mean")
+    ax.plot(kmh, scale * st.fractile, "--", lw=1.2, label=f"{100 * st.p:g} % fractile")
+    ax.plot(kmh, scale * result.smooth[quantity], "k-", lw=1.2, label="smooth track", gid="smooth")
+    if quantity == "acceleration":
+        ax.axhline(ACC_LIMIT_BALLASTED, color="k", ls=":", lw=1, label="3.5 m/s² ballasted")
+    ax.set_xlabel("train speed [km/h]")
+    ax.set_ylabel(_MC_LABELS[quantity])
+    ax.set_title(
+        f"{result.bridge} / {result.train} / {result.model}: {result.n_realisations} "
+        f"{result.spectrum} profiles"
+    )
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return ax

@@ -167,6 +167,12 @@ class TimeResponse:
     vehicle_dofs : ndarray or None, shape (n_vdof, n_t)
         Vehicle unit coordinates from static equilibrium [m or rad], unit by unit (SIM/QC: one
         per axle; RB1: bounce, pitch per car; RB2: body bounce, pitch, then each bogie's).
+    vehicle_accelerations : ndarray or None, shape (n_vdof, n_t)
+        Their accelerations [m/s^2 or rad/s^2] (the car bodies' for comfort: the first DOF of
+        each unit for QC, RB1, RB2).
+    max_load_ratio : ndarray or None, shape (n_axles,)
+        Largest dynamic wheel-load ratio |F_j - P_j| / P_j (Delta Q / Q) of every axle while it
+        is on the deck [-] (interaction models).
     """
 
     bridge: str
@@ -185,6 +191,8 @@ class TimeResponse:
     min_contact_ratio: float | None = None
     max_body_acc: float | None = None
     vehicle_dofs: FloatArray | None = None
+    vehicle_accelerations: FloatArray | None = None
+    max_load_ratio: FloatArray | None = None
 
     def __repr__(self) -> str:
         pa, pd = self.peak_acceleration, self.peak_displacement
@@ -218,6 +226,8 @@ class TimeResponse:
             doc["min_contact_ratio"] = self.min_contact_ratio
             if self.max_body_acc is not None:
                 doc["max_body_acc_ms2"] = self.max_body_acc
+            if self.max_load_ratio is not None:
+                doc["max_load_ratio"] = float(np.max(self.max_load_ratio))
         doc["info"] = _info_doc(self.info)
         return doc
 
@@ -267,7 +277,7 @@ class TimeResponse:
         }
         extra = {
             k: getattr(self, k)
-            for k in ("contact_forces", "vehicle_dofs")
+            for k in ("contact_forces", "vehicle_dofs", "vehicle_accelerations", "max_load_ratio")
             if getattr(self, k) is not None
         }
         np.savez(
@@ -306,6 +316,11 @@ class TimeResponse:
                 min_contact_ratio=meta.get("min_contact_ratio"),
                 max_body_acc=meta.get("max_body_acc"),
                 vehicle_dofs=z["vehicle_dofs"] if "vehicle_dofs" in z else None,
+                **{
+                    k: z[k]
+                    for k in ("vehicle_accelerations", "max_load_ratio")
+                    if k in z  # absent in files of earlier versions
+                },
             )
 
     def write(self, path: str | Path) -> Path:
@@ -340,6 +355,9 @@ class ModelSweep:
         Interaction models: minimum contact force / static axle load over the passage [-].
     max_body_acc : ndarray (n_trains, n_speeds) or None
         Peak car-body acceleration [m/s^2] (QC, RB1, RB2).
+    max_load_ratio : ndarray (n_trains, n_speeds) or None
+        Interaction models: the largest dynamic wheel-load ratio |F_j - P_j| / P_j
+        (Delta Q / Q) over the axles on the deck [-].
     contact_loss : tuple of dict
         Cases with a tensile contact force: train, speed_kmh, axle, x_m, min_contact_ratio
         (at the grid speeds and, with ``refine``, at the speeds the refinement evaluated).
@@ -354,6 +372,7 @@ class ModelSweep:
     displacement_time: FloatArray
     min_contact_ratio: FloatArray | None = None
     max_body_acc: FloatArray | None = None
+    max_load_ratio: FloatArray | None = None
     contact_loss: tuple = ()
     refined: tuple[RefinedPeak, ...] = ()
 
@@ -532,6 +551,8 @@ class SweepResult:
                 entry["contact_loss"] = list(r.contact_loss)
             if r.max_body_acc is not None:
                 entry["max_body_acc_ms2"] = float(r.max_body_acc.max())
+            if r.max_load_ratio is not None:
+                entry["max_load_ratio"] = float(r.max_load_ratio.max())
             if _is_interaction(m) and "MF" in self.results:
                 entry["reduction_vs_mf"] = 1.0 - pa / self.peak("MF")
             if len(self.train_names) > 1:
@@ -732,6 +753,8 @@ def _info_doc(info: RunInfo) -> dict[str, Any]:
         doc["step_check"] = info.extra["step_check"]
     if "approach_length_m" in info.extra:  # the track approach onto a deck whose ends move
         doc["approach_length_m"] = info.extra["approach_length_m"]
+    if "irregularity" in info.extra:  # the track profile of the interaction models
+        doc["irregularity"] = dict(info.extra["irregularity"])
     return doc
 
 

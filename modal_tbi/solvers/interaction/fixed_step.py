@@ -302,41 +302,66 @@ def _track_rows(pb: CoupledProblem, ds: float, n_steps: int, x_rows, windows, Di
 
 
 def _lead_in_states(pb: CoupledProblem, ds: float, unit_first, Dinv, v, track):
-    """Each unit's state (y, y', y'') at the step its window opens, from rest with the first
-    axle `CoupledProblem.lead_in` ahead of the line, over the profile on rigid ground (the
-    units are independent there), by the Newmark rule of the coupled loop."""
+    """Each unit's state (y, y', y'') at the step its window opens, after its run over the
+    lead-in on rigid ground, by the Newmark rule of the coupled loop.
+
+    The profile is 0 ahead of the lead-in (`excitation.track`), so a unit is at rest until its
+    first wheel reaches the lead-in's start: every unit is started at rest `_lead_in_steps`
+    before its window opens (all its wheels still ahead of the lead-in) and stepped on its own,
+    all units and speeds at once (they are independent on rigid ground).  One step is
+    ``z_{k+1} = T z_k + U f_{k+1}`` on z = (y, y', y'') (average acceleration written out).
+    """
     vs = pb.vs
-    n_v = v.size
-    dt = ds / v
-    a0, a1 = (4.0 / dt**2)[:, None, None], (2.0 / dt)[:, None, None]
+    n_v, n_u, b = v.size, vs.n_units, vs.b
+    a_pos = vs.axle_positions
     target = np.maximum(unit_first, 0)
-    k_start = -int(math.ceil(pb.lead_in / ds))
-    y = np.zeros((n_v, vs.n_units, vs.b))
-    yd, ydd = np.zeros_like(y), np.zeros_like(y)
-    out = [np.zeros_like(y) for _ in range(3)]
+    first = np.array([a_pos[w].min() for w in _unit_wheels(vs)])
+    # the first wheel at x = target ds - first when the window opens: start lead_in before
+    lead_steps = int(math.ceil((pb.lead_in + float(np.max(target * ds - first))) / ds)) + 2
     has = vs.unit_of >= 0
     wheels, units = np.flatnonzero(has), vs.unit_of[has]
-    kv, cv = (
-        np.reshape(vs.kvec, (vs.P.size, vs.b))[wheels],
-        np.reshape(vs.cvec, (vs.P.size, vs.b))[wheels],
-    )
-    S = np.zeros((vs.n_units, wheels.size))  # sums the wheels into their units
+    kv = np.reshape(vs.kvec, (vs.P.size, b))[wheels]
+    cv = np.reshape(vs.cvec, (vs.P.size, b))[wheels]
+    S = np.zeros((n_u, wheels.size))  # sums the wheels into their units
     S[units, np.arange(wheels.size)] = 1.0
-    ks = np.arange(k_start, int(target.max(initial=0)))
-    r_all, dr_all, _ = track((ks[:, None] + 1) * ds - vs.axle_positions[wheels][None, :])
-    for i, k in enumerate(ks):
-        r, dr = r_all[i], dr_all[i]
-        f = -(S @ (kv * r[:, None]))[None] - v[:, None, None] * (S @ (cv * dr[:, None]))[None]
-        rhs = vs.M_u @ (a0 * y + 4.0 / dt[:, None, None] * yd + ydd)[..., None]
-        rhs += vs.C_u @ (a1 * y + yd)[..., None]
-        y_new = (Dinv @ (rhs + f[..., None]))[..., 0]
-        yd_new = a1 * (y_new - y) - yd
-        ydd = a1 * (yd_new - yd) - ydd
-        y, yd = y_new, yd_new
-        done = target == k + 1
-        for arr, val in zip(out, (y, yd, ydd), strict=True):
-            arr[:, done] = val[:, done]
-    return out
+    # the unit of each wheel reaches its target step after lead_steps steps
+    ks = target[units][None, :] - lead_steps + np.arange(1, lead_steps + 1)[:, None]
+    r_all, dr_all, _ = track(ks * ds - a_pos[wheels][None, :])  # (n_steps, n_wheels)
+    Fr = np.einsum("uw,swb->sub", S, kv[None] * r_all[..., None])  # (n_steps, n_u, b)
+    Fd = np.einsum("uw,swb->sub", S, cv[None] * dr_all[..., None])
+    T, U = _newmark_step(vs, Dinv, ds / v)
+    z = np.zeros((n_v, n_u, 3 * b))
+    for i in range(lead_steps):
+        f = -(Fr[i][None] + v[:, None, None] * Fd[i][None])
+        z = (T @ z[..., None])[..., 0] + (U @ f[..., None])[..., 0]
+    return z[..., :b], z[..., b : 2 * b], z[..., 2 * b :]
+
+
+def _newmark_step(vs, Dinv, dt):
+    """T (n_v, n_u, 3b, 3b), U (n_v, n_u, 3b, b) of one average-acceleration step of the units
+    on rigid ground, z_{k+1} = T z_k + U f_{k+1} with z = (y, y', y''):
+    y' = D^-1 (M (a0 y + 4/dt y' + y'') + C (a1 y + y') + f), then y' and y'' as in
+    `_Units.advance` (a0 = 4/dt^2, a1 = 2/dt)."""
+    b = vs.b
+    a0 = (4.0 / dt**2)[:, None, None, None]
+    a1 = (2.0 / dt)[:, None, None, None]
+    M, C = vs.M_u[None], vs.C_u[None]
+    Ay = Dinv @ (a0 * M + a1 * C)
+    Ayd = Dinv @ ((2.0 * a1) * M + C)  # 4 / dt = 2 a1
+    Aydd = Dinv @ M
+    eye = np.eye(b)
+    T = np.concatenate(
+        [
+            np.concatenate([Ay, Ayd, Aydd], axis=-1),
+            np.concatenate([a1 * (Ay - eye), a1 * Ayd - eye, a1 * Aydd], axis=-1),
+            np.concatenate(
+                [a1 * a1 * (Ay - eye), a1 * (a1 * Ayd - 2 * eye), a1 * a1 * Aydd - eye], axis=-1
+            ),
+        ],
+        axis=-2,
+    )
+    U = np.concatenate([Dinv, a1 * Dinv, a1 * a1 * Dinv], axis=-2)
+    return T, U
 
 
 def _unit_windows(pb: CoupledProblem, ds: float) -> tuple[NDArray[np.int_], NDArray[np.int_]]:

@@ -1,0 +1,273 @@
+"""Monte Carlo over random track profiles: `monte_carlo` (issue 14).
+
+One task per realisation (all speeds batched in one fixed-step sweep) plus one on smooth
+track, through the study runner (`runner.run_tasks`: local processes, serial, any executor or
+a dask cluster; resumable from a JSON-lines checkpoint whose keys digest every input).
+
+Reproducibility: realisation i draws its phases from ``SeedSequence(seed, spawn_key=(i,))``
+(what ``SeedSequence(seed).spawn`` gives as its i-th child), so its profile depends on
+(seed, i) only: the same numbers on any number of workers, in any order, resumed or not.
+
+The Eurocode comparison: EN 1991-2 Annex C allows for track irregularities by ``phi''``
+(eq. C.4) on top of the static load effect (weighted 1/2 for carefully maintained track, 1 for
+standard maintenance).  Its simulated counterpart here is the increase of the deck's peak
+displacement over the smooth-track value, at the study's fractile over the profiles, relative
+to the static displacement under the train (`MonteCarloResult.irregularity_increase`); the
+displacement stands for the deck's load effect (bending moment at midspan follows it for the
+first mode).
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .._validate import check_int, positive
+from ..analysis import sweep
+from ..analysis.setup import check_speeds, setup
+from ..bridges import Bridge, load_bridge
+from ..codes import en1991_2 as ec
+from ..errors import bad_value
+from ..excitation.io import spectrum_function
+from ..excitation.profiles import random_profile
+from ..excitation.track import DEFAULT_LEAD_IN, Irregularity
+from ..results.monte_carlo import MonteCarloResult
+from ..solvers.load_models import get_load_model
+from ..trains import Train, TrainSet, load_train
+from .runner import data_digest, run_tasks, task_key
+
+__all__ = ["ROW_SCHEMA", "monte_carlo"]
+
+#: bumped whenever `_task` changes what a row holds (part of every checkpoint key)
+ROW_SCHEMA = "monte-carlo/1"
+
+#: phi'' weight per track maintenance (EN 1991-2 6.4.5.2 and Annex C)
+PHI2_WEIGHTS = {"careful": 0.5, "standard": 1.0}
+
+
+def _check_options(model: str, spectrum: str, n_realisations: int, seed: int, maintenance: str):
+    lm = get_load_model(model)
+    if not lm.interaction:
+        raise bad_value(
+            "model", model, "a track profile needs a vehicle: use MM, QC, SIM, RB1, RB2"
+        )
+    spectrum_function(spectrum)  # a known name
+    n = check_int(n_realisations, "n_realisations", 2, 100_000, "give 2 ... 100000 profiles")
+    s = check_int(seed, "seed", 0, None, "give a whole number >= 0")
+    if maintenance not in PHI2_WEIGHTS:
+        raise bad_value("maintenance", maintenance, "use 'careful' or 'standard'")
+    return n, s
+
+
+def monte_carlo(
+    bridge: Bridge | str | Path,
+    train: Train | str | Path,
+    speeds: ArrayLike,
+    model: str = "SIM",
+    spectrum: str = "german-low",
+    n_realisations: int = 20,
+    seed: int = 0,
+    *,
+    wavelengths: tuple[float, float] = (1.0, 80.0),
+    n_waves: int = 1000,
+    lead_in: float = DEFAULT_LEAD_IN,
+    points: Sequence[float] | None = None,
+    n_modes: int | None = None,
+    fmax: float | None = None,
+    zeta_add: float = 0.0,
+    steps_per_period: float = 10.0,
+    fractile: float = 0.95,
+    confidence: float = 0.95,
+    maintenance: str = "careful",
+    executor: Any = None,
+    workers: int | None = None,
+    checkpoint: str | Path | None = None,
+    progress: bool | None = None,
+) -> MonteCarloResult:
+    """Peaks of `train` on `bridge` over `n_realisations` random profiles of `spectrum`.
+
+    Parameters
+    ----------
+    bridge, train, speeds [m/s], model
+        As in `sweep` (one train; an interaction model).
+    spectrum : str
+        ``"german-low"``, ``"german-high"``, ``"fra-1"`` ... ``"fra-6"`` (`excitation.profiles`).
+    n_realisations, seed : int
+        Number of profiles and the seed they derive from (module docstring).
+    wavelengths, n_waves
+        Band [m] and number of cosines of each profile (`excitation.profiles.random_profile`).
+    lead_in : float
+        Profile run ahead of the deck [m] (`excitation.track`).
+    points, n_modes, fmax, zeta_add, steps_per_period
+        As in `sweep`.
+    fractile, confidence : float
+        The fractile reported per speed and the level of every interval (`stats.montecarlo`).
+    maintenance : str
+        ``"careful"`` (phi''/2) or ``"standard"`` (phi'') for the Annex C comparison.
+    executor, workers, checkpoint, progress
+        As in `runner.run_tasks`: one task per realisation and one on smooth track.
+    """
+    n, seed = _check_options(model, spectrum, n_realisations, seed, maintenance)
+    v = check_speeds(speeds)
+    positive("lead_in", lead_in, "m")
+    br = load_bridge(bridge) if isinstance(bridge, (str, Path)) else bridge
+    tr = load_train(train)
+    if isinstance(tr, TrainSet):
+        raise bad_value("train", tr.name, "give one train: pick one of " + ", ".join(tr.names))
+    random_profile(spectrum_function(spectrum), wavelengths, n_waves, seed=0)  # validates
+    common = {
+        "schema": ROW_SCHEMA,
+        "bridge": data_digest(br),
+        "train": data_digest(tr),
+        "model": model,
+        "speeds": v.tolist(),
+        "spectrum": spectrum,
+        "seed": seed,
+        "wavelengths": [float(w) for w in wavelengths],
+        "n_waves": int(n_waves),
+        "lead_in": float(lead_in),
+        "points": None if points is None else [float(x) for x in points],
+        "n_modes": n_modes,
+        "fmax": fmax,
+        "zeta_add": float(zeta_add),
+        "steps_per_period": float(steps_per_period),
+    }
+    tasks = []
+    for i in range(-1, n):  # -1: smooth track
+        task = {**common, "index": i}
+        task["key"] = task_key(task)
+        task["objects"] = (br, tr)  # not part of the key: their digests are
+        tasks.append(task)
+    rows = run_tasks(
+        tasks,
+        _task,
+        executor=executor,
+        workers=workers,
+        checkpoint=checkpoint,
+        progress=progress,
+    )
+    return _result(br, tr, v, common, rows, n, (fractile, confidence, maintenance))
+
+
+def _profile(task: dict[str, Any]) -> Irregularity | None:
+    """The profile of a task (None: the smooth-track task)."""
+    i = int(task["index"])
+    if i < 0:
+        return None
+    rng = np.random.default_rng(np.random.SeedSequence(int(task["seed"]), spawn_key=(i,)))
+    prof = random_profile(
+        spectrum_function(task["spectrum"]),
+        tuple(task["wavelengths"]),
+        int(task["n_waves"]),
+        seed=rng,
+        name=f"{task['spectrum']} #{i}",
+    )
+    return Irregularity(prof, float(task["lead_in"]))
+
+
+def _task(task: dict[str, Any]) -> dict[str, Any]:
+    """One realisation (or smooth track) over all speeds: the peaks per speed."""
+    br, tr = task["objects"]
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        r = _sweep(task, br, tr)
+    res = r.results[task["model"]]
+    row: dict[str, Any] = {"key": task["key"], "index": task["index"]}
+    row["acceleration"] = res.acceleration[0].max(axis=0).tolist()
+    row["displacement"] = res.displacement[0].max(axis=0).tolist()
+    if res.max_body_acc is not None:
+        row["body_acceleration"] = res.max_body_acc[0].tolist()
+    row["load_ratio"] = res.max_load_ratio[0].tolist()
+    row["min_contact_ratio"] = res.min_contact_ratio[0].tolist()
+    row["warnings"] = [[type(w.message).__name__, str(w.message)] for w in caught]
+    return row
+
+
+def _sweep(task: dict[str, Any], br, tr):
+    return sweep(
+        br,
+        tr,
+        np.asarray(task["speeds"]),
+        models=(task["model"],),
+        n_modes=task["n_modes"],
+        fmax=task["fmax"],
+        zeta_add=task["zeta_add"],
+        points=task["points"],
+        steps_per_period=task["steps_per_period"],
+        workers=1,
+        step_check=False,
+        irregularity=_profile(task),
+    )
+
+
+def _reissue(rows: list[dict[str, Any]]) -> dict[str, int]:
+    """Re-issue the runs' warnings once per kind, with the number of runs that raised it
+    (the first message as the example); returns those counts for the info."""
+    from .. import errors
+
+    first: dict[str, str] = {}
+    count: dict[str, int] = {}
+    for row in rows:
+        for kind in {k for k, _ in row.get("warnings", [])}:
+            count[kind] = count.get(kind, 0) + 1
+            first.setdefault(kind, next(m for k, m in row["warnings"] if k == kind))
+    for kind, n in count.items():
+        cat = getattr(errors, kind, UserWarning)
+        cat = cat if isinstance(cat, type) and issubclass(cat, Warning) else UserWarning
+        warnings.warn(f"{n} of {len(rows)} runs: {first[kind]}", cat, stacklevel=3)
+    return count
+
+
+def _static_displacement(br: Bridge, tr: Train, points) -> float:
+    """Largest static deflection at the output points as the train crosses [m]: the modal
+    static solution sum_n phi_n(x) sum_j P_j phi_n(x_j) / K_n over train positions at 0.05 m,
+    with at least 40 modes (twice the EN set if more): the series converges as 1/n^4, the
+    three modes of the EN set of a short span would miss 0.23 %."""
+    n_en = setup(br, None, None, 0.0, points, False, approach_length=0.0).modes.n_modes
+    s = setup(br, max(40, 2 * n_en), None, 0.0, points, False, approach_length=0.0)
+    ms = s.modes
+    a, P = tr.axle_positions, tr.axle_loads
+    L = ms.span
+    pos = np.arange(0.0, a[-1] + L + 0.05, 0.05)
+    x = pos[:, None] - a[None, :]
+    on = (x >= 0) & (x <= L)
+    phi = ms.phi(np.clip(x, 0, L).ravel()).reshape(ms.n_modes, *x.shape)
+    gen = np.einsum("mpj,pj,j->pm", phi, on, P) / (ms.modal_mass * ms.omega**2)
+    return float(np.abs(gen @ s.phi_obs.T).max())
+
+
+def _result(br, tr, v, common, rows, n, opts) -> MonteCarloResult:
+    fractile, confidence, maintenance = opts
+    by_index = {int(r["index"]): r for r in rows}
+    names = [q for q in ("acceleration", "displacement", "body_acceleration", "load_ratio")]
+    names = [q for q in (*names, "min_contact_ratio") if q in by_index[-1]]
+    samples = {q: np.array([by_index[i][q] for i in range(n)]) for q in names}
+    smooth = {q: np.asarray(by_index[-1][q], dtype=float) for q in names}
+    s = setup(br, None, None, 0.0, common["points"], False)
+    L_phi = ec.determinant_length([s.bridge.span])
+    n0 = float(s.modes.f[0])
+    phi2 = np.array([ec.irregularity_factor(L_phi, n0, float(x)) for x in v])
+    info = {
+        k: common[k] for k in ("wavelengths", "n_waves", "lead_in", "steps_per_period", "zeta_add")
+    }
+    info |= {"fractile": fractile, "confidence": confidence, "maintenance": maintenance}
+    info |= {"phi2_weight": PHI2_WEIGHTS[maintenance], "determinant_length_m": L_phi}
+    info |= {"n0_hz": n0, "n_modes": s.modes.n_modes, "warnings": _reissue(rows)}
+    return MonteCarloResult(
+        bridge=getattr(br, "name", str(br)),
+        train=tr.name,
+        model=common["model"],
+        spectrum=common["spectrum"],
+        seed=common["seed"],
+        speed=v,
+        samples=samples,
+        smooth=smooth,
+        static_displacement=_static_displacement(br, tr, common["points"]),
+        phi2=phi2,
+        info=info,
+    )
