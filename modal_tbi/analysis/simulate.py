@@ -57,6 +57,7 @@ def simulate(
     approach_length: float = DEFAULT_APPROACH_LENGTH,
     irregularity: Irregularity | Profile | str | Path | None = None,
     lead_in: float | None = None,
+    contact_stiffness: float | None = None,
 ) -> TimeResponse:
     """Deck response to one passage of `train` at `speed`.
 
@@ -110,6 +111,8 @@ def simulate(
         Track profile and lead-in, as in `sweep` (interaction models; moving forces ignore
         it).  The history starts when the first axle reaches the solvers' line (the vehicles'
         run over the lead-in is not part of it).
+    contact_stiffness : float, optional
+        Interaction models: a linear wheel–rail spring [N/m per axle], as in `sweep`.
 
     Returns
     -------
@@ -158,7 +161,7 @@ def simulate(
             limits,
             records,
             t_stop,
-            irr,
+            (irr, contact_stiffness),
         )
     return _simulate_mf(s, tr, v, zeta_add, dt, t_stop, records)
 
@@ -300,11 +303,12 @@ def _simulate_tbi(
     limits: _limits.Limits | None = None,
     records: list[dict] | None = None,
     t_end: float | None = None,
-    irr: Irregularity | None = None,
+    track: tuple = (None, None),
 ) -> TimeResponse:
     """Interaction models: the coupled history (fixed-step or ivp) up to `t_end` (the bridge's
     exact free vibration after the last wheel leaves) and its peaks."""
-    pb = coupled_problem(s, tr, lm, convective, sim_wheel_mass, irr)
+    irr, k_contact = track
+    pb = coupled_problem(s, tr, lm, convective, sim_wheel_mass, irr, k_contact)
     if method == "ivp":
         pk = pb.ivp(float(v[0]), s.phi_obs, samples_per_period=ivp_spp)
     else:
@@ -329,6 +333,7 @@ def _simulate_tbi(
         contact_loss=events,
         warnings=[] if records is None else records,
         **({"irregularity": describe(irr)} if irr is not None else {}),
+        **({"contact_stiffness_N_per_m": k_contact} if k_contact else {}),
     )
     info = RunInfo(**{**info.to_dict(), "method": method, "success": ok, "message": msg})
     return TimeResponse(

@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 from .. import _limits
 from ..excitation.track import Irregularity
 from ..solvers.interaction import CoupledProblem, fixed_step_sweep
+from ..solvers.interaction.contact import with_contact_spring
 from ..solvers.load_models import LoadModel
 from ..solvers.moving_forces import mf_resources, solve_modal
 from ..solvers.peaks import PeakResult, PeakSearch, contributing_modes, peaks
@@ -56,10 +57,14 @@ def coupled_problem(
     convective: bool,
     sim_wheel_mass: bool,
     irregularity: Irregularity | None = None,
+    contact_stiffness: float | None = None,
 ) -> CoupledProblem:
     """The bridge modes of `s` coupled to the vehicle system of `lm` for `train` (on the track
-    profile `irregularity`, in deck coordinates)."""
+    profile `irregularity`, in deck coordinates; with a linear wheel–rail spring of
+    `contact_stiffness` [N/m per axle] under every wheel, `interaction.contact`)."""
     vs = lm.build(train, sim_wheel_mass=sim_wheel_mass)
+    if contact_stiffness is not None:
+        vs = with_contact_spring(vs, contact_stiffness)
     return CoupledProblem(
         s.solver_modes,
         vs,
@@ -104,6 +109,7 @@ def sweep_peaks(
     limits: _limits.Limits | None = None,
     v_ref: float | None = None,
     irregularity: Irregularity | None = None,
+    contact_stiffness: float | None = None,
 ) -> PeakResult:
     """Peaks of `train` at the speeds `v` [m/s] under load model `lm` (interaction models:
     the step in train position set by `v_ref`, default the lowest speed; see
@@ -130,6 +136,6 @@ def sweep_peaks(
             for p in parts[0]
         }
         return on_deck(PeakResult.from_search(search), v, s.lead)
-    pb = coupled_problem(s, train, lm, convective, sim_wheel_mass, irregularity)
+    pb = coupled_problem(s, train, lm, convective, sim_wheel_mass, irregularity, contact_stiffness)
     pk = fixed_step_sweep(pb, v, s.phi_obs, steps_per_period, n_workers, limits=limits, v_ref=v_ref)
     return on_deck(pk, v, s.lead)

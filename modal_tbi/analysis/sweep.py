@@ -67,6 +67,7 @@ def sweep(
     approach_length: float = DEFAULT_APPROACH_LENGTH,
     irregularity: Irregularity | Profile | str | Path | None = None,
     lead_in: float | None = None,
+    contact_stiffness: float | None = None,
 ) -> SweepResult:
     """Peak deck acceleration and displacement per speed (and per train for a set).
 
@@ -125,6 +126,12 @@ def sweep(
     lead_in : float, optional
         Track run ahead of the deck over the profile before the first axle reaches it [m]
         (default `excitation.track.DEFAULT_LEAD_IN`, 100 m).
+    contact_stiffness : float, optional
+        Interaction models: a linear wheel–rail spring [N/m per axle] under every wheel
+        instead of wheels kept on the rail (`solvers.interaction.contact`; e.g.
+        `hertz_stiffness` of the axle load).  Bilateral; the rail path has no bending across
+        the deck ends, so for whole trains the deck acceleration does not converge with the
+        stiffness (the module says why).  Default: none (the wheels follow the rail).
     step_check : bool, optional
         Interaction models: estimate the time-step error a posteriori by rerunning, per
         train, the lowest speed (the coarsest step in time) and the speeds of the largest
@@ -154,7 +161,14 @@ def sweep(
         raise bad_value("samples_per_period", samples_per_period, "use at least 4")
     n_workers = workers or min(4, os.cpu_count() or 1)
     _check_resources(
-        s, lms, trains, v, n_workers, steps_per_period, limits, (convective, sim_wheel_mass, irr)
+        s,
+        lms,
+        trains,
+        v,
+        n_workers,
+        steps_per_period,
+        limits,
+        (convective, sim_wheel_mass, irr, contact_stiffness),
     )
     records = input_warnings(
         s,
@@ -172,6 +186,7 @@ def sweep(
         n_workers=n_workers,
         limits=limits,
         irregularity=irr,
+        contact_stiffness=contact_stiffness,
     )
     one = partial(_job, s, v, options, refine_threshold if refine else None, bool(step_check))
     jobs = [(lm, tr) for lm in lms for tr in trains]
@@ -206,6 +221,7 @@ def sweep(
         **({"refine": _refine_info(out, refine_threshold)} if refine else {}),
         **({"step_check": checks} if checks else {}),
         **({"irregularity": describe(irr)} if irr is not None else {}),
+        **({"contact_stiffness_N_per_m": contact_stiffness} if contact_stiffness else {}),
     )
     if messages:
         info = RunInfo(**{**info.to_dict(), "success": False, "message": "; ".join(messages)})
@@ -482,13 +498,13 @@ def _check_resources(
     of all jobs adds up.
     """
     n_obs = s.x_obs.size
-    convective, sim_wheel_mass, irr = options_tbi
+    convective, sim_wheel_mass, irr, k_contact = options_tbi
     n_proc = max(1, min(n_workers, v.size // 8))
     mf_mem, mf_ev, tbi_mem, tbi_ev = [], 0.0, [0.0], 0.0
     for lm in lms:
         for tr in trains:
             if lm.interaction:
-                pb = coupled_problem(s, tr, lm, convective, sim_wheel_mass, irr)
+                pb = coupled_problem(s, tr, lm, convective, sim_wheel_mass, irr, k_contact)
                 mem, ev, n_steps = fixed_step_resources(
                     pb, v, n_obs, steps_per_period, n_processes=n_proc
                 )

@@ -237,6 +237,7 @@ def _cmd_run(a) -> int:
         approach_length=a.approach_length,
         irregularity=_profile(a.profile),
         lead_in=a.lead_in,
+        contact_stiffness=a.contact_stiffness,
     )
     if out:
         r.write(out)
@@ -286,6 +287,7 @@ def _cmd_sweep(a) -> int:
         approach_length=a.approach_length,
         irregularity=_profile(a.profile),
         lead_in=a.lead_in,
+        contact_stiffness=a.contact_stiffness,
     )
     if out:
         r.write(out)

@@ -178,6 +178,14 @@ def _profile_args(p: argparse.ArgumentParser, profile: bool = True) -> None:
             help="interaction models: track profile the wheels follow (.toml: sinusoid, dip, "
             "step, random; .csv: x_m,r_m[,dr,d2r]); default smooth track",
         )
+    if profile:
+        p.add_argument(
+            "--contact-stiffness",
+            type=float,
+            metavar="N_PER_M",
+            help="interaction models: linear wheel-rail spring per axle [N/m] instead of "
+            "wheels kept on the rail (e.g. 2.6e9: Hertz at 170 kN); default none",
+        )
     p.add_argument(
         "--lead-in",
         type=_lead_in,

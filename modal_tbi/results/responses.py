@@ -755,6 +755,8 @@ def _info_doc(info: RunInfo) -> dict[str, Any]:
         doc["approach_length_m"] = info.extra["approach_length_m"]
     if "irregularity" in info.extra:  # the track profile of the interaction models
         doc["irregularity"] = dict(info.extra["irregularity"])
+    if "contact_stiffness_N_per_m" in info.extra:  # a wheel-rail contact spring
+        doc["contact_stiffness_N_per_m"] = info.extra["contact_stiffness_N_per_m"]
     return doc
 
 

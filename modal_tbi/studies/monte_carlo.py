@@ -81,6 +81,7 @@ def monte_carlo(
     fmax: float | None = None,
     zeta_add: float = 0.0,
     steps_per_period: float = 10.0,
+    contact_stiffness: float | None = None,
     fractile: float = 0.95,
     confidence: float = 0.95,
     maintenance: str = "careful",
@@ -103,7 +104,7 @@ def monte_carlo(
         Band [m] and number of cosines of each profile (`excitation.profiles.random_profile`).
     lead_in : float
         Profile run ahead of the deck [m] (`excitation.track`).
-    points, n_modes, fmax, zeta_add, steps_per_period
+    points, n_modes, fmax, zeta_add, steps_per_period, contact_stiffness
         As in `sweep`.
     fractile, confidence : float
         The fractile reported per speed and the level of every interval (`stats.montecarlo`).
@@ -136,6 +137,7 @@ def monte_carlo(
         "fmax": fmax,
         "zeta_add": float(zeta_add),
         "steps_per_period": float(steps_per_period),
+        "contact_stiffness": None if contact_stiffness is None else float(contact_stiffness),
     }
     tasks = []
     for i in range(-1, n):  # -1: smooth track
@@ -202,6 +204,7 @@ def _sweep(task: dict[str, Any], br, tr):
         workers=1,
         step_check=False,
         irregularity=_profile(task),
+        contact_stiffness=task["contact_stiffness"],
     )
 
 
