@@ -58,6 +58,7 @@ def simulate(
     irregularity: Irregularity | Profile | str | Path | None = None,
     lead_in: float | None = None,
     contact_stiffness: float | None = None,
+    unilateral_contact: bool = False,
 ) -> TimeResponse:
     """Deck response to one passage of `train` at `speed`.
 
@@ -113,6 +114,10 @@ def simulate(
         run over the lead-in is not part of it).
     contact_stiffness : float, optional
         Interaction models: a linear wheel–rail spring [N/m per axle], as in `sweep`.
+    unilateral_contact : bool
+        With `contact_stiffness` and ``method="ivp"``: the springs cannot pull; a wheel lifts
+        off where its contact force would turn tensile, flies (gravity and suspension only)
+        and lands, each switch an event of the integration (`TimeResponse.separations`).
 
     Returns
     -------
@@ -124,6 +129,13 @@ def simulate(
     irr = as_irregularity(irregularity, lead_in)
     if irr is not None and not lm.interaction:
         raise bad_value("model", model, NO_VEHICLE)
+    if unilateral_contact and (method != "ivp" or contact_stiffness is None):
+        raise bad_value(
+            "unilateral_contact",
+            True,
+            "lift-off and landing are events of the ivp path: give contact_stiffness and "
+            "method='ivp'",
+        )
     check_method(method)
     check_steps(steps_per_period)
     limits = _limits.resolve(limits)
@@ -161,7 +173,7 @@ def simulate(
             limits,
             records,
             t_stop,
-            (irr, contact_stiffness),
+            (irr, contact_stiffness, unilateral_contact),
         )
     return _simulate_mf(s, tr, v, zeta_add, dt, t_stop, records)
 
@@ -303,12 +315,12 @@ def _simulate_tbi(
     limits: _limits.Limits | None = None,
     records: list[dict] | None = None,
     t_end: float | None = None,
-    track: tuple = (None, None),
+    track: tuple = (None, None, False),
 ) -> TimeResponse:
     """Interaction models: the coupled history (fixed-step or ivp) up to `t_end` (the bridge's
     exact free vibration after the last wheel leaves) and its peaks."""
-    irr, k_contact = track
-    pb = coupled_problem(s, tr, lm, convective, sim_wheel_mass, irr, k_contact)
+    irr, k_contact, unilateral = track
+    pb = coupled_problem(s, tr, lm, convective, sim_wheel_mass, irr, k_contact, unilateral)
     if method == "ivp":
         pk = pb.ivp(float(v[0]), s.phi_obs, samples_per_period=ivp_spp)
     else:
@@ -353,6 +365,7 @@ def _simulate_tbi(
         vehicle_dofs=h.get("y"),
         vehicle_accelerations=h.get("ydd"),
         max_load_ratio=None if pk.max_load_ratio is None else pk.max_load_ratio[0],
+        separations=pk.separations,
         min_contact_ratio=float(pk.min_contact_ratio[0]),
         max_body_acc=None if pk.max_body_acc is None else float(pk.max_body_acc[0]),
     )

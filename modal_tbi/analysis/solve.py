@@ -58,6 +58,7 @@ def coupled_problem(
     sim_wheel_mass: bool,
     irregularity: Irregularity | None = None,
     contact_stiffness: float | None = None,
+    unilateral: bool = False,
 ) -> CoupledProblem:
     """The bridge modes of `s` coupled to the vehicle system of `lm` for `train` (on the track
     profile `irregularity`, in deck coordinates; with a linear wheel–rail spring of
@@ -72,6 +73,7 @@ def coupled_problem(
         convective=convective,
         irregularity=irregularity,
         deck_start=s.lead,
+        unilateral=unilateral,
     )
 
 

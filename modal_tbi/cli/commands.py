@@ -238,6 +238,7 @@ def _cmd_run(a) -> int:
         irregularity=_profile(a.profile),
         lead_in=a.lead_in,
         contact_stiffness=a.contact_stiffness,
+        unilateral_contact=a.unilateral,
     )
     if out:
         r.write(out)
@@ -258,6 +259,9 @@ def _cmd_run(a) -> int:
             print(f"  max car-body acceleration = {r.max_body_acc:.4g} m/s^2")
         if r.max_load_ratio is not None:
             print(f"  max Delta Q / Q = {r.max_load_ratio.max():.3f}")
+        if r.separations:
+            longest = max((x["duration_s"] or 0.0) for x in r.separations)
+            print(f"  {len(r.separations)} lift-off(s), the longest {longest * 1e3:.3g} ms")
         if not r.info.success:
             print(f"  WARNING: {r.info.message}")
     return 0

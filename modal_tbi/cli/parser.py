@@ -295,6 +295,12 @@ def _analysis_commands(sub) -> None:
         choices=list(TBI_METHODS),
         help="interaction models: fast fixed-step path or the solve_ivp reference",
     )
+    p.add_argument(
+        "--unilateral",
+        action="store_true",
+        help="with --contact-stiffness and --method ivp: wheels lift off and land (events) "
+        "instead of a spring that can pull",
+    )
     _analysis_args(p)
 
     p = sub.add_parser("sweep", help="peak response over a range of speeds")

@@ -173,6 +173,9 @@ class TimeResponse:
     max_load_ratio : ndarray or None, shape (n_axles,)
         Largest dynamic wheel-load ratio |F_j - P_j| / P_j (Delta Q / Q) of every axle while it
         is on the deck [-] (interaction models).
+    separations : tuple of dict or None
+        Unilateral contact: every lift-off, {"axle", "t_start", "t_end" (None: still in the
+        air at the end), "duration_s", "x_start_m"} (times from the integration's origin).
     """
 
     bridge: str
@@ -193,6 +196,7 @@ class TimeResponse:
     vehicle_dofs: FloatArray | None = None
     vehicle_accelerations: FloatArray | None = None
     max_load_ratio: FloatArray | None = None
+    separations: tuple[dict, ...] | None = None
 
     def __repr__(self) -> str:
         pa, pd = self.peak_acceleration, self.peak_displacement
@@ -228,6 +232,8 @@ class TimeResponse:
                 doc["max_body_acc_ms2"] = self.max_body_acc
             if self.max_load_ratio is not None:
                 doc["max_load_ratio"] = float(np.max(self.max_load_ratio))
+            if self.separations is not None:
+                doc["separations"] = [dict(x) for x in self.separations]
         doc["info"] = _info_doc(self.info)
         return doc
 

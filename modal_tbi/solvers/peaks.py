@@ -749,6 +749,9 @@ class PeakResult:
         car has a wheel on the span (within a step)
     max_load_ratio : (n_v, n_axles) or None   largest dynamic wheel-load ratio |F_j - P_j| / P_j
         (Delta Q / Q) of every axle while it is on the span [-] (interaction models)
+    separations : tuple of dict or None   unilateral contact (``ivp``): every lift-off of a
+        wheel, {"axle", "t_start", "t_end" (None: in the air at the end), "duration_s",
+        "x_start_m"}
     n_steps : int   time steps (fixed-step), right-hand-side evaluations (ivp), 0 (exact MF)
     dt : (n_v,) or None   time step per speed [s] (None for the exact MF solution)
     history : dict or None   time histories (single-speed runs): "t", "q", "qdd", "y", "ydd",
@@ -765,6 +768,7 @@ class PeakResult:
     min_contact_x: FloatArray | None = None
     max_body_acc: FloatArray | None = None
     max_load_ratio: FloatArray | None = None
+    separations: tuple[dict, ...] | None = None
     n_steps: int = 0
     dt: FloatArray | None = None
     history: dict | None = field(default=None)

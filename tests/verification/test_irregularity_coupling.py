@@ -172,7 +172,7 @@ def test_vehicles_arrive_excited_from_the_lead_in():
     np.testing.assert_allclose(got_far.acceleration, ref.acceleration, rtol=1e-12)
 
 
-@pytest.mark.parametrize("model", ["SIM", "RB2"])
+@pytest.mark.parametrize("model", [pytest.param("SIM", marks=pytest.mark.slow), "RB2"])
 def test_fixed_step_agrees_with_solve_ivp_on_a_random_profile(model):
     """ICE 2 (power car + 2 carriages) on the ERRI 10 m beam over German low-disturbance track
     (1-80 m, seed 1) at 250 km/h: the fixed-step path against the ``ivp`` reference (DOP853,

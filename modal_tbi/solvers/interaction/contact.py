@@ -94,10 +94,12 @@ def with_contact_spring(vs: VehicleSystem, k_contact: float) -> VehicleSystem:
         M_u[new, :n, :n], C_u[new, :n, :n], K_u[new, :n, :n] = units[old]
     m, c, k = vs.m.copy(), vs.c.copy(), vs.k.copy()
     kvec, cvec = np.zeros((n_w, b)), np.zeros((n_w, b))
+    contact_dof = np.full(n_w, -1)
     for j, (u_old, d) in wheel_dof.items():
         new_unit[j] = rank[u_old]
         m[j], c[j], k[j] = 0.0, 0.0, k_h
         kvec[j, d] = -k_h
+        contact_dof[j] = new_unit[j] * b + d
     note = f"linear wheel-rail contact spring {k_h:.4g} N/m per axle (bilateral)"
     return replace(
         vs,
@@ -113,4 +115,6 @@ def with_contact_spring(vs: VehicleSystem, k_contact: float) -> VehicleSystem:
         body_dof=vs.body_dof if vs.n_units else None,
         notes="; ".join(x for x in (vs.notes, note) if x),
         unit_sizes=None if np.all(sizes == b) else sizes,
+        contact_stiffness=k_h,
+        contact_dof=contact_dof,
     )

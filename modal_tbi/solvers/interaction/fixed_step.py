@@ -729,6 +729,11 @@ def fixed_step(
         loop is the reference; both give the same numbers to rounding.
     """
     vs = pb.vs
+    if pb.unilateral:
+        raise SolverError(
+            "unilateral contact (lift-off and landing as events) runs on the solve_ivp path: "
+            "use method='ivp' (one speed per run)"
+        )
     v = np.asarray(speeds, dtype=float)
     check_fixed_step(
         pb, v, phi_obs.shape[0], steps_per_period, record=record, v_ref=v_ref, limits=limits

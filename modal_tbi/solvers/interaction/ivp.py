@@ -108,7 +108,32 @@ class _CoupledRHS:
             (slice(None), vs.unit_of[allw]),
             -(kva[None] * w[:, allw, None] + cva[None] * wd[:, allw, None]),
         )
+        if self.pb.unilateral:
+            self._unilateral(J, y, w, force, fy)
         return np.einsum("uab,tub->tua", self.Minv_u, fy)
+
+    def _unilateral(self, J, y, w, force, fy) -> None:
+        """Contact springs that cannot pull: where ``F = P + k_H (z - w)`` < 0 the wheel is in
+        the air, F = 0 (`force` of the wheels J and the wheel DOFs' forcing `fy` corrected in
+        place)."""
+        vs = self.pb.vs
+        F_lin, F = self.contact_forces(y, w)
+        with_spring = np.flatnonzero(vs.contact_dof >= 0)
+        dof = vs.contact_dof[with_spring]
+        fy_flat = fy.reshape(fy.shape[0], -1)  # a view: (n_t, n_u b)
+        fy_flat[:, dof] += F_lin - F
+        pos = np.searchsorted(with_spring, J)
+        on = (pos < with_spring.size) & (with_spring[np.minimum(pos, with_spring.size - 1)] == J)
+        force[:, on] = F[:, pos[on]]
+
+    def contact_forces(self, y, w) -> tuple[FloatArray, FloatArray]:
+        """(linear, clamped at 0) forces of the contact springs, (n_t, n_springs), from the
+        unit DOFs y (n_t, n_u, b) and the rail under every wheel w (n_t, n_w)."""
+        vs = self.pb.vs
+        with_spring = np.flatnonzero(vs.contact_dof >= 0)
+        z = y.reshape(y.shape[0], -1)[:, vs.contact_dof[with_spring]]
+        F_lin = vs.P[with_spring][None] + vs.contact_stiffness * (z - w[:, with_spring])
+        return F_lin, np.maximum(F_lin, 0.0)
 
 
 def _highest_frequency(pb: CoupledProblem, v: float) -> float:
@@ -159,63 +184,146 @@ def _min_contact(cmin, contact, J, P, v, tt, a_pos):
     return cmin
 
 
-def _integrate(rhs: _CoupledRHS, breaks: FloatArray, h: float, rtol: float, method: str):
-    """Integrate interval by interval (the set of wheels on the span is constant within one)
-    and sample every interval at step <= h (both ends included).
+class _Separations:
+    """Unilateral contact: the event functions of the contact springs and the separations
+    found (axle, lift-off time, landing time or None while still in the air)."""
 
-    Returns the samples {"t", "q", "qdd", "ydd", "y", "body"} (lists, one entry per interval;
-    "body": the car-body acceleration where `_body_window`, else 0), the contact minimum
-    (ratio, axle, x), the largest Delta Q / Q per axle, the number of right-hand-side
-    evaluations and the final state.  With a profile the run starts at
+    def __init__(self, rhs: _CoupledRHS) -> None:
+        vs = rhs.pb.vs
+        self.rhs = rhs
+        self.wheels = np.flatnonzero(vs.contact_dof >= 0) if rhs.pb.unilateral else []
+        self.in_air: set[int] = set()
+        self.found: list[list] = []
+
+    def _force(self, t: float, Y: FloatArray, j: int) -> float:
+        """F_lin of the spring of wheel j: P + k_H (z - w), w the rail under the wheel."""
+        rhs = self.rhs
+        pb, v = rhs.pb, rhs.v
+        n_m = pb.ms.n_modes
+        x = v * t - pb.vs.axle_positions[j]
+        w = float(pb.ms.phi([x]).T[0] @ Y[:n_m]) if 0.0 <= x <= pb.L else 0.0
+        if rhs.track is not None:
+            w += float(rhs.track(np.array([x]))[0][0])
+        z = Y[n_m + pb.vs.contact_dof[j]]
+        return float(pb.vs.P[j] + pb.vs.contact_stiffness * (z - w))
+
+    def events(self) -> list | None:
+        """Terminal events: lift-off (F falls through 0) of a wheel on the rail, landing (F
+        rises through 0) of a wheel in the air."""
+        out = []
+        for j in self.wheels:
+
+            def ev(t, Y, *args, j=int(j)):
+                return self._force(t, Y, j)
+
+            ev.terminal = True
+            ev.direction = 1.0 if int(j) in self.in_air else -1.0
+            out.append(ev)
+        return out or None
+
+    def switch(self, sol) -> None:
+        """Record the event that stopped `sol` and switch that wheel's state."""
+        for i, te in enumerate(sol.t_events or []):
+            if te.size:
+                j = int(self.wheels[i])
+                if j in self.in_air:
+                    self.in_air.discard(j)
+                    for rec in self.found:
+                        if rec[0] == j and rec[2] is None:
+                            rec[2] = float(te[0])
+                else:
+                    self.in_air.add(j)
+                    self.found.append([j, float(te[0]), None])
+                return
+
+    def as_dicts(self, v: float, a_pos: FloatArray) -> list[dict]:
+        return [
+            {
+                "axle": j,
+                "t_start": t0,
+                "t_end": t1,
+                "duration_s": None if t1 is None else t1 - t0,
+                "x_start_m": v * t0 - float(a_pos[j]),
+            }
+            for j, t0, t1 in self.found
+        ]
+
+
+def _integrate(rhs: _CoupledRHS, breaks: FloatArray, h: float, rtol: float, method: str):
+    """Integrate interval by interval (the set of wheels on the span is constant within one;
+    unilateral contact: also from event to event) and sample every piece at step <= h (both
+    ends included).
+
+    Returns the samples {"t", "q", "qdd", "ydd", "y", "body", "contact"} (lists, one entry per
+    piece; "body": the car-body acceleration where `_body_window`, else 0; "contact": the
+    contact forces, P_j off the span), the contact minimum (ratio, axle, x), the largest
+    Delta Q / Q per axle, the number of right-hand-side evaluations, the final state and the
+    separations (`_Separations`).  With a profile the run starts at
     ``-CoupledProblem.lead_in / v``.
     """
     pb, v = rhs.pb, rhs.v
     a_pos, P = pb.vs.axle_positions, pb.vs.P
-    n_m, n_y = pb.ms.n_modes, rhs.n_y
     f_hi = _highest_frequency(pb, v)
-    Y = np.zeros(2 * (n_m + n_y))
+    Y = np.zeros(2 * (pb.ms.n_modes + rhs.n_y))
     t0 = -pb.lead_in / v
     if t0 < 0:
         breaks = np.concatenate([[0.0], breaks])
-    samples: dict[str, list] = {k: [] for k in ("t", "q", "qdd", "ydd", "y", "body")}
-    cmin = (np.inf, 0, 0.0)
-    max_dq = np.zeros(P.size)
-    body = pb.vs.body_dof
-    nfev = 0
+    samples: dict[str, list] = {k: [] for k in ("t", "q", "qdd", "ydd", "y", "body", "contact")}
+    acc = {"cmin": (np.inf, 0, 0.0), "max_dq": np.zeros(P.size), "nfev": 0}
+    seps = _Separations(rhs)
     for tb in breaks:
-        tm = 0.5 * (t0 + tb)
-        xm = v * tm - a_pos
+        xm = v * 0.5 * (t0 + tb) - a_pos
         J = np.nonzero((xm >= 0) & (xm <= pb.L))[0]
-        sol = solve_ivp(
-            rhs.at,
-            (t0, tb),
-            Y,
-            method=method,
-            rtol=rtol,
-            atol=1e-12 * rtol,
-            dense_output=True,
-            max_step=0.25 / f_hi,
-            args=(J,),
-        )
-        if not sol.success:  # pragma: no cover
-            raise SolverError(f"solve_ivp failed at t = {t0:.4g} s: {sol.message}")
-        nfev += sol.nfev
-        n = max(2, int(math.ceil((tb - t0) / h)) + 1)
-        tt = np.linspace(t0, tb, n)
-        _, q, qdd, ydd, contact = rhs.batch(tt, sol.sol(tt), J)
-        samples["t"].append(tt)
-        samples["q"].append(q)
-        samples["qdd"].append(qdd)
-        samples["ydd"].append(ydd)
-        samples["y"].append(sol.sol(tt)[n_m : n_m + n_y].T)
-        if body is not None and pb.vs.n_units:
-            inside = _body_window(pb.vs, pb.L, v, tt)
-            samples["body"].append(np.where(inside, np.abs(ydd[:, :, body]), 0.0))
-        cmin = _min_contact(cmin, contact, J, P, v, tt, a_pos)
-        _max_load_ratio(max_dq, contact, J, P)
-        Y = sol.y[:, -1]
-        t0 = tb
-    return samples, cmin, max_dq, nfev, Y
+        while t0 < tb:
+            sol = solve_ivp(
+                rhs.at,
+                (t0, tb),
+                Y,
+                method=method,
+                rtol=rtol,
+                atol=1e-12 * rtol,
+                dense_output=True,
+                max_step=0.25 / f_hi,
+                events=seps.events(),
+                args=(J,),
+            )
+            if not sol.success:  # pragma: no cover
+                raise SolverError(f"solve_ivp failed at t = {t0:.4g} s: {sol.message}")
+            t1 = float(sol.t[-1]) if sol.status == 1 else tb
+            _sample(rhs, sol, (t0, t1), J, h, samples, acc)
+            Y = sol.y[:, -1]
+            if sol.status == 1:
+                seps.switch(sol)
+            t0 = t1
+    return samples, acc["cmin"], acc["max_dq"], acc["nfev"], Y, seps
+
+
+def _sample(rhs: _CoupledRHS, sol, span: tuple[float, float], J, h: float, samples, acc) -> None:
+    """Sample one integrated piece at step <= h into `samples` and update the contact
+    minimum, the Delta Q / Q maxima and the evaluation count in `acc`."""
+    pb, v = rhs.pb, rhs.v
+    a_pos, P = pb.vs.axle_positions, pb.vs.P
+    n_m, n_y = pb.ms.n_modes, rhs.n_y
+    t0, t1 = span
+    acc["nfev"] += sol.nfev
+    n = max(2, int(math.ceil((t1 - t0) / h)) + 1)
+    tt = np.linspace(t0, t1, n)
+    Ys = sol.sol(tt)
+    _, q, qdd, ydd, contact = rhs.batch(tt, Ys, J)
+    samples["t"].append(tt)
+    samples["q"].append(q)
+    samples["qdd"].append(qdd)
+    samples["ydd"].append(ydd)
+    samples["y"].append(Ys[n_m : n_m + n_y].T)
+    cf = np.repeat(P[None].astype(float), tt.size, axis=0)
+    cf[:, J] = contact
+    samples["contact"].append(cf)
+    body = pb.vs.body_dof
+    if body is not None and pb.vs.n_units:
+        inside = _body_window(pb.vs, pb.L, v, tt)
+        samples["body"].append(np.where(inside, np.abs(ydd[:, :, body]), 0.0))
+    acc["cmin"] = _min_contact(acc["cmin"], contact, J, P, v, tt, a_pos)
+    _max_load_ratio(acc["max_dq"], contact, J, P)
 
 
 def _sampled_peaks(t: FloatArray, Q: FloatArray, QDD: FloatArray, phi_obs: FloatArray, h: float):
@@ -253,7 +361,7 @@ def ivp(
     rhs = _CoupledRHS(pb, v)
     t_end, breaks = _breaks(pb, v)
     h = 1.0 / (samples_per_period * _highest_frequency(pb, v))
-    samples, cmin, max_dq, nfev, Y = _integrate(rhs, breaks, h, rtol, method)
+    samples, cmin, max_dq, nfev, Y, seps = _integrate(rhs, breaks, h, rtol, method)
     t = np.concatenate(samples["t"])
     Q = np.concatenate(samples["q"])
     QDD = np.concatenate(samples["qdd"])
@@ -275,12 +383,14 @@ def ivp(
         max_load_ratio=max_dq[None],
         n_steps=nfev,
         dt=np.array([h]),
+        separations=tuple(seps.as_dicts(v, vs.axle_positions)) if pb.unilateral else None,
         history={
             "t": t,
             "q": Q.T,
             "qdd": QDD.T,
             "y": np.concatenate(samples["y"]).T,
             "ydd": np.concatenate(samples["ydd"]).reshape(t.size, -1).T,
+            "contact": np.concatenate(samples["contact"]).T,
             "t_exit": float(t_end),
             "q_exit": np.array(q_end, dtype=float),
             "qd_exit": np.array(qd_end, dtype=float),

@@ -49,6 +49,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from ...errors import InvalidModelError
 from ...excitation.track import Evaluator, Irregularity
 from ...modes import ModeShapes
 from ..peaks import PeakResult
@@ -70,10 +71,17 @@ class CoupledProblem:
         convective: bool = True,
         irregularity: Irregularity | None = None,
         deck_start: float = 0.0,
+        unilateral: bool = False,
     ) -> None:
         """`irregularity`: the track profile (None or smooth: none); `deck_start`: where the
         deck starts on the solvers' line (the track approach's length ahead of it, 0 without
-        one) [m], the origin of the profile's coordinate."""
+        one) [m], the origin of the profile's coordinate; `unilateral`: the contact springs
+        (`contact.with_contact_spring`) cannot pull, wheels lift off and land (``ivp`` only)."""
+        if unilateral and vehicles.contact_stiffness is None:
+            raise InvalidModelError(
+                "unilateral contact needs a wheel-rail contact spring: give contact_stiffness"
+            )
+        self.unilateral = bool(unilateral)
         self.ms = modes
         self.irregularity = None if irregularity is None or irregularity.smooth else irregularity
         self.deck_start = float(deck_start)

@@ -93,6 +93,10 @@ class VehicleSystem:
     body_dof: int | None
     notes: str = ""
     unit_sizes: NDArray[np.int_] | None = None
+    # a wheel-rail contact spring (`contact.with_contact_spring`): its stiffness [N/m] and
+    # each wheel's DOF in the flattened unit DOFs (unit * b + dof; -1: no spring)
+    contact_stiffness: float | None = None
+    contact_dof: NDArray[np.int_] | None = None
 
     @property
     def n_units(self) -> int:
