@@ -130,12 +130,21 @@ def _speeds(text: str, flag: str = "--speeds") -> np.ndarray:
 
 
 def _profile(text: str | None) -> str | None:
-    """--profile: a profile file (checked to exist here; read by the analysis)."""
+    """--profile: a profile file (checked to exist here; read by the analysis) or the name of
+    a shipped example profile."""
     if text is None:
         return None
-    p = Path(text)
-    if not p.is_file():
-        raise bad_value("--profile", text, "no such file: give a .toml or .csv profile file")
+    from ..excitation.io import catalogue_profiles
+
+    if text in catalogue_profiles():
+        return text
+    if not Path(text).is_file():
+        raise bad_value(
+            "--profile",
+            text,
+            "no such file: give a .toml or .csv profile file or a shipped profile "
+            f"({', '.join(catalogue_profiles())})",
+        )
     return text
 
 

@@ -186,9 +186,18 @@ def profile_from_csv(path: str | PathLike[str]) -> SampledProfile:
         raise DataFileError(f"{p}: {exc}") from None
 
 
+#: the example profiles shipped with the package (`load_profile` takes their names)
+PROFILE_DIR = Path(__file__).resolve().parent.parent / "data" / "profiles"
+
+
+def catalogue_profiles() -> list[str]:
+    """Names of the shipped example profiles."""
+    return sorted(p.stem for p in PROFILE_DIR.glob("*.toml"))
+
+
 def load_profile(path: str | PathLike[str]) -> Profile:
     """A profile file by its suffix: ``.toml`` (`profile_from_toml`) or ``.csv``
-    (`profile_from_csv`)."""
+    (`profile_from_csv`), or the name of a shipped example (`catalogue_profiles`)."""
     if isinstance(path, Profile):
         return path
     if not isinstance(path, (str, PathLike)):
@@ -196,6 +205,15 @@ def load_profile(path: str | PathLike[str]) -> Profile:
             f"irregularity={short_repr(path)}: give a Profile or a .toml / .csv profile file"
         )
     p = Path(path)
+    if not p.exists() and str(path) in catalogue_profiles():
+        return profile_from_toml(PROFILE_DIR / f"{path}.toml")
+    if not p.exists() and not p.suffix:
+        hint = closest_name(str(path), catalogue_profiles())
+        did = f"did you mean {hint!r}? " if hint else ""
+        raise InvalidModelError(
+            f"irregularity={str(path)!r} is neither a file nor a shipped profile: {did}use "
+            f"one of {', '.join(catalogue_profiles())} or a .toml / .csv file"
+        )
     if p.suffix.lower() == ".csv":
         return profile_from_csv(p)
     if p.suffix.lower() == ".toml":

@@ -13,10 +13,10 @@
 - **Evaluation**: a random profile is a sum of thousands of cosines, too costly to evaluate at
   every wheel and step.  `Irregularity.evaluator` tabulates r, r', r'' exactly on a uniform grid
   over the stretch a run needs and interpolates between the nodes with the quintic Hermite
-  polynomial of those three values (scipy ``BPoly.from_derivatives``): relative error about
-  ``(Omega h)^6 / 720`` for the shortest wave, below 1e-7 at 16 nodes per shortest wavelength
-  (the default).  The analytic shapes (sinusoid, dip, step) and sampled profiles are evaluated
-  directly.
+  polynomial of those three values (scipy ``BPoly.from_derivatives``), sixth order: at 16
+  nodes per shortest wavelength (the default) measured 6e-10 of the largest r, 8e-8 of the
+  largest r' and 4e-6 of the largest r'' (German high, 1-80 m).  The analytic shapes
+  (sinusoid, dip, step) and sampled profiles are evaluated directly.
 """
 
 from __future__ import annotations
