@@ -226,8 +226,9 @@ def dynamic_factor_phi3(determinant_length_m: float) -> float:
 
 
 def irregularity_factor(determinant_length_m: float, n0_hz: float, speed: float) -> float:
-    """phi'' of track irregularities, EN 1991-2 Annex C, eq. (C.4) (carefully maintained track;
-    the standard-maintenance value is 2 phi''):
+    """phi'' of track irregularities, EN 1991-2 Annex C, eq. (C.4); the dynamic factor adds it
+    as ``1 + phi' + phi''/2`` on carefully maintained track and ``1 + phi' + phi''`` with
+    standard maintenance (`maintenance_factors`):
 
     ``phi'' = (alpha / 100) [56 exp(-(L_Phi / 10)^2) + 50 (L_Phi n0 / 80 - 1) exp(-(L_Phi /
     20)^2)]``, ``alpha = v / 22`` for v <= 22 m/s, 1 above; phi'' >= 0.
