@@ -160,16 +160,8 @@ def sweep(
     if samples_per_period < 4:
         raise bad_value("samples_per_period", samples_per_period, "use at least 4")
     n_workers = workers or min(4, os.cpu_count() or 1)
-    _check_resources(
-        s,
-        lms,
-        trains,
-        v,
-        n_workers,
-        steps_per_period,
-        limits,
-        (convective, sim_wheel_mass, irr, contact_stiffness),
-    )
+    tbi = (convective, sim_wheel_mass, irr, contact_stiffness)
+    _check_resources(s, lms, trains, v, n_workers, steps_per_period, limits, tbi)
     records = input_warnings(
         s,
         trains,
