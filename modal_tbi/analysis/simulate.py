@@ -109,9 +109,10 @@ def simulate(
         onto the deck).  With an approach the history starts with the first axle on it, at
         t = -(approach length) / speed < 0 (t = 0: the first axle reaches the deck).
     irregularity, lead_in
-        Track profile and lead-in, as in `sweep` (interaction models; moving forces ignore
-        it).  The history starts when the first axle reaches the solvers' line (the vehicles'
-        run over the lead-in is not part of it).
+        Track profile and lead-in, as in `sweep` (interaction models; moving forces refuse
+        it).  The fixed-step history starts when the first axle reaches the solvers' line
+        (the vehicles' run over the lead-in is not part of it); the ``ivp`` history includes
+        the lead-in (t < 0, the deck at rest).
     contact_stiffness : float, optional
         Interaction models: a linear wheel–rail spring [N/m per axle], as in `sweep`.
     unilateral_contact : bool
@@ -127,7 +128,7 @@ def simulate(
     """
     lm = get_load_model(model)
     irr = as_irregularity(irregularity, lead_in)
-    if irr is not None and not lm.interaction:
+    if (irr is not None or contact_stiffness is not None) and not lm.interaction:
         raise bad_value("model", model, NO_VEHICLE)
     if unilateral_contact and (method != "ivp" or contact_stiffness is None):
         raise bad_value(

@@ -88,11 +88,24 @@ def on_deck(pk: PeakResult, v: FloatArray, lead: float) -> PeakResult:
         history = {**history, "t": np.asarray(history["t"]) - shift[0, 0]}
         if "t_exit" in history:
             history["t_exit"] = float(history["t_exit"]) - float(shift[0, 0])
+    separations = pk.separations
+    if separations is not None:
+        dt = float(shift[0, 0])
+        separations = tuple(
+            {
+                **x,
+                "t_start": x["t_start"] - dt,
+                "t_end": None if x["t_end"] is None else x["t_end"] - dt,
+                "x_start_m": x["x_start_m"] - lead,
+            }
+            for x in separations
+        )
     return replace(
         pk,
         acceleration_time=pk.acceleration_time - shift,
         displacement_time=pk.displacement_time - shift,
         min_contact_x=None if pk.min_contact_x is None else pk.min_contact_x - lead,
+        separations=separations,
         history=history,
     )
 

@@ -148,7 +148,7 @@ def sweep(
         Warnings (`AccuracyWarning`, `PlausibilityWarning`, `SpeedRangeEdgeWarning`) are
         also recorded in ``info.extra["warnings"]``.
     """
-    lms, irr = _models_and_profile(models, irregularity, lead_in)
+    lms, irr = _models_and_profile(models, irregularity, lead_in, contact_stiffness)
     limits = _limits.resolve(limits)
     where = dict(limits=limits, approach_length=approach_length)
     s = setup(bridge, n_modes, fmax, zeta_add, points, deck_max, **where)
@@ -229,12 +229,14 @@ def sweep(
 
 
 def _models_and_profile(
-    models, irregularity, lead_in
+    models, irregularity, lead_in, contact_stiffness=None
 ) -> tuple[list[LoadModel], Irregularity | None]:
-    """The load models and the track profile of a sweep (a profile needs a vehicle)."""
+    """The load models and the track profile of a sweep (a profile or a contact spring needs
+    a vehicle)."""
     lms = [get_load_model(m) for m in models]
     irr = as_irregularity(irregularity, lead_in)
-    if irr is not None and not any(lm.interaction for lm in lms):
+    vehicle = irr is not None or contact_stiffness is not None
+    if vehicle and not any(lm.interaction for lm in lms):
         raise bad_value("models", list(models), NO_VEHICLE)
     if not lms:
         raise bad_value("models", list(models), "give at least one model, e.g. MF")
@@ -306,8 +308,10 @@ def _step_check(s: Setup, lm: LoadModel, tr: Train, v, pk: PeakResult, options: 
     may be larger, does not dominate; NaN-safe: the deck grid's pruned points)."""
     acc, disp = np.nan_to_num(pk.acceleration), np.nan_to_num(pk.displacement)
     idx = np.unique([int(np.argmin(v)), int(np.argmax(acc.max(1))), int(np.argmax(disp.max(1)))])
-    # half the step in train position (ds = v_ref dt_max, whichever bound sets dt_max)
-    fine = sweep_peaks(s, tr, lm, v[idx], v_ref=0.5 * float(np.min(v)), **options)
+    # half the step in train position, whichever bound sets it (every bound of
+    # `fixed_step._train_position_step` scales with 1 / steps_per_period)
+    finer = {**options, "steps_per_period": 2.0 * options["steps_per_period"]}
+    fine = sweep_peaks(s, tr, lm, v[idx], v_ref=float(np.min(v)), **finer)
 
     def change(coarse, f):
         scale = max(float(np.abs(coarse).max()), 1e-300)

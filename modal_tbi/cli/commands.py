@@ -669,6 +669,7 @@ def _cmd_monte_carlo(a) -> int:
         fmax=a.fmax,
         zeta_add=_zeta_add(a.zeta_add),
         steps_per_period=a.steps_per_period,
+        contact_stiffness=a.contact_stiffness,
         fractile=a.fractile,
         confidence=a.confidence,
         maintenance=a.maintenance,
@@ -713,6 +714,9 @@ def _print_monte_carlo(r) -> None:
             f"{100 * st.p:g} % fractile {st.fractile[i]:.4g} {unit} at {kmh[i]:g} km/h"
         )
     chk = r.phi2_check()
+    if chk["conservative"] is None:
+        print("  EN 1991-2 Annex C: no comparison for a series of decks (no one L_Phi)")
+        return
     verdict = "covers" if chk["conservative"] else "does NOT cover"
     print(
         f"  EN 1991-2 Annex C: {chk['weight']:g} phi'' = {np.max(chk['allowance']):.3f} "

@@ -233,6 +233,13 @@ def _monte_carlo_command(sub) -> None:
     p.add_argument("--n-waves", type=_positive_int, default=1000, help="cosines per profile")
     _profile_args(p, profile=False)
     p.add_argument(
+        "--contact-stiffness",
+        type=float,
+        metavar="N_PER_M",
+        help="linear wheel-rail spring per axle [N/m] instead of wheels kept on the rail "
+        "(use --steps-per-period 80 or more: see the README)",
+    )
+    p.add_argument(
         "--fractile", type=_probability, default=0.95, help="fractile reported per speed"
     )
     p.add_argument("--confidence", type=_probability, default=0.95, help="level of the intervals")

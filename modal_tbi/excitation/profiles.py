@@ -23,6 +23,7 @@ realised variance equals the midpoint sum of S exactly, whatever the seed.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -30,11 +31,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validate import check_int, positive
-from ..errors import InvalidModelError, bad_value
+from ..errors import InvalidModelError, PlausibilityWarning, bad_value
 
 FloatArray = NDArray[np.float64]
 
 _CHUNK = 4_000_000  # values of the (points x waves) work array of a random profile
+#: a sampled profile whose end values exceed this fraction of its largest value warns (it is
+#: 0 beyond its stations: a step in the wheel path)
+END_STEP = 0.05
 
 __all__ = [
     "CosineDip",
@@ -233,6 +237,16 @@ class SampledProfile(Profile):
         object.__setattr__(self, "x", x)
         object.__setattr__(self, "values", v)
         object.__setattr__(self, "_spline", CubicSpline(x, v))
+        scale = float(np.abs(v).max())
+        ends = max(abs(float(v[0])), abs(float(v[-1])))
+        if scale > 0 and ends > END_STEP * scale:
+            warnings.warn(
+                f"{self.name}: the profile is 0 outside its stations but ends at "
+                f"{ends:.3g} m ({ends / scale:.0%} of its largest value): the wheels meet a step "
+                "there; taper the ends or extend the stations",
+                PlausibilityWarning,
+                stacklevel=3,
+            )
 
     def _inside(self, x: ArrayLike) -> tuple[FloatArray, NDArray[np.bool_]]:
         xx = np.asarray(x, dtype=float)
@@ -347,6 +361,14 @@ class RandomProfile(Profile):
 
     def d2r(self, x: ArrayLike) -> FloatArray:
         return self._sum(x, np.cos, -self.amplitude * self.omega**2)
+
+    @property
+    def period(self) -> float:
+        """Length after which the sum repeats [m]: 2 pi / the wavenumber spacing (evenly
+        spaced wavenumbers), about n_waves times the shortest wavelength."""
+        if self.omega.size < 2:
+            return math.inf
+        return 2.0 * math.pi / float(self.omega[1] - self.omega[0])
 
     @property
     def variance(self) -> float:

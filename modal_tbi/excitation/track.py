@@ -104,6 +104,14 @@ class Irregularity:
                 "irregularity", type(self.profile).__name__, "give a Profile or a profile file"
             )
         positive("lead_in", self.lead_in, "m")
+        shortest = shortest_wavelength(self.profile)
+        if math.isfinite(shortest) and 0.5 * self.lead_in < shortest:  # a sharp fade
+            raise bad_value(
+                "lead_in",
+                self.lead_in,
+                f"the profile is faded in over half the lead-in, which must be at least its "
+                f"shortest wavelength ({shortest:.4g} m): give lead_in >= {2 * shortest:.4g} m",
+            )
 
     @property
     def smooth(self) -> bool:
@@ -111,7 +119,8 @@ class Irregularity:
 
     @property
     def shortest_wavelength(self) -> float:
-        """[m] (`shortest_wavelength`; the fade is longer than any wave it carries)."""
+        """[m] (`shortest_wavelength`; the fade is at least that long, so it adds no
+        shorter wave)."""
         return shortest_wavelength(self.profile)
 
     def _faded(self, x: FloatArray, r: FloatArray, dr: FloatArray, d2r: FloatArray):

@@ -96,10 +96,19 @@ class MonteCarloResult:
     def phi2_check(self, weight: float | None = None) -> dict[str, Any]:
         """The Annex C allowance against the simulation: ``weight * phi''`` (default the
         study's: 0.5 for carefully maintained track, 1 for standard maintenance) beside the
-        simulated increase, at every speed, and whether the allowance covers it."""
+        simulated increase, at every speed, and whether the allowance covers it (None for a
+        series of decks, which has no one determinant length)."""
         w = self.info.get("phi2_weight", 0.5) if weight is None else float(weight)
         sim = self.irregularity_increase()
         allowance = w * self.phi2
+        if not np.all(np.isfinite(allowance)):  # a series of decks: no one L_Phi
+            return {
+                "weight": w,
+                "allowance": allowance,
+                "simulated": sim,
+                "conservative": None,
+                "worst_speed_kmh": None,
+            }
         return {
             "weight": w,
             "allowance": allowance,

@@ -7,8 +7,8 @@ a fractile with confidence intervals, and the convergence of the mean in the num
   samples).
 - Fractile p: the sample quantile (numpy's default, linear between order statistics) and the
   distribution-free interval between two order statistics from the binomial distribution
-  (scipy ``quantile_test``): NaN where N is too small for that confidence (for p = 0.95 at
-  95 %, the upper bound needs N >= 59).
+  (scipy ``quantile_test``): NaN where N is too small for that confidence (for p = 0.95 and
+  a two-sided 95 % interval the upper bound needs N >= 72).
 - Convergence: the standard error of the mean falls as 1/sqrt(N); the mean is called converged
   when the half-width of its interval is below ``rtol`` of the mean.
 """

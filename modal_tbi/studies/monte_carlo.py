@@ -30,9 +30,9 @@ from numpy.typing import ArrayLike
 from .._validate import check_int, positive
 from ..analysis import sweep
 from ..analysis.setup import check_speeds, setup
-from ..bridges import Bridge, load_bridge
+from ..bridges import Bridge, SpanSeries, load_bridge
 from ..codes import en1991_2 as ec
-from ..errors import bad_value
+from ..errors import AccuracyWarning, bad_value
 from ..excitation.io import spectrum_function
 from ..excitation.profiles import random_profile
 from ..excitation.track import DEFAULT_LEAD_IN, Irregularity
@@ -45,6 +45,10 @@ __all__ = ["ROW_SCHEMA", "monte_carlo"]
 
 #: bumped whenever `_task` changes what a row holds (part of every checkpoint key)
 ROW_SCHEMA = "monte-carlo/1"
+
+#: steps per period a contact spring needs (`solvers.interaction.contact`: within 0.5 % of
+#: solve_ivp at 80 for ICE 2 on the ERRI 10 m beam)
+CONTACT_STEPS = 80.0
 
 #: phi'' weight per track maintenance (EN 1991-2 6.4.5.2 and Annex C)
 PHI2_WEIGHTS = {"careful": 0.5, "standard": 1.0}
@@ -61,7 +65,7 @@ def _check_options(model: str, spectrum: str, n_realisations: int, seed: int, ma
     s = check_int(seed, "seed", 0, None, "give a whole number >= 0")
     if maintenance not in PHI2_WEIGHTS:
         raise bad_value("maintenance", maintenance, "use 'careful' or 'standard'")
-    return n, s
+    return lm.name, n, s
 
 
 def monte_carlo(
@@ -113,7 +117,16 @@ def monte_carlo(
     executor, workers, checkpoint, progress
         As in `runner.run_tasks`: one task per realisation and one on smooth track.
     """
-    n, seed = _check_options(model, spectrum, n_realisations, seed, maintenance)
+    model, n, seed = _check_options(model, spectrum, n_realisations, seed, maintenance)
+    if contact_stiffness is not None and steps_per_period < CONTACT_STEPS:
+        warnings.warn(
+            f"steps_per_period={steps_per_period:g} with a contact spring: the deck ends' kink "
+            f"rings the wheels and the deck acceleration needs >= {CONTACT_STEPS:g} steps per "
+            "period (measured -15 % at 10 on the ERRI beam; the realisations run without the "
+            "step check)",
+            AccuracyWarning,
+            stacklevel=2,
+        )
     v = check_speeds(speeds)
     positive("lead_in", lead_in, "m")
     br = load_bridge(bridge) if isinstance(bridge, (str, Path)) else bridge
@@ -232,7 +245,8 @@ def _static_displacement(br: Bridge, tr: Train, points) -> float:
     with at least 40 modes (twice the EN set if more): the series converges as 1/n^4, the
     three modes of the EN set of a short span would miss 0.23 %."""
     n_en = setup(br, None, None, 0.0, points, False, approach_length=0.0).modes.n_modes
-    s = setup(br, max(40, 2 * n_en), None, 0.0, points, False, approach_length=0.0)
+    n_all = np.size(getattr(br, "frequencies", ())) or 10**6  # a mode table has only its own
+    s = setup(br, min(max(40, 2 * n_en), n_all), None, 0.0, points, False, approach_length=0.0)
     ms = s.modes
     a, P = tr.axle_positions, tr.axle_loads
     L = ms.span
@@ -252,9 +266,13 @@ def _result(br, tr, v, common, rows, n, opts) -> MonteCarloResult:
     samples = {q: np.array([by_index[i][q] for i in range(n)]) for q in names}
     smooth = {q: np.asarray(by_index[-1][q], dtype=float) for q in names}
     s = setup(br, None, None, 0.0, common["points"], False)
-    L_phi = ec.determinant_length([s.bridge.span])
     n0 = float(s.modes.f[0])
-    phi2 = np.array([ec.irregularity_factor(L_phi, n0, float(x)) for x in v])
+    if isinstance(br, SpanSeries):  # each deck its own structure: no one L_Phi (as the check)
+        L_phi, phi2 = float("nan"), np.full(v.size, np.nan)
+    else:
+        spans = list(getattr(br, "spans", [br.span]))
+        L_phi = ec.determinant_length(spans, continuous=len(spans) > 1)
+        phi2 = np.array([ec.irregularity_factor(L_phi, n0, float(x)) for x in v])
     info = {
         k: common[k] for k in ("wavelengths", "n_waves", "lead_in", "steps_per_period", "zeta_add")
     }

@@ -78,3 +78,47 @@ def test_moving_forces_refuse_a_profile():
         mt.sweep("erri-d214-10m", "ICE2", [250 / 3.6], models=("MF",), irregularity="dip-2mm-2m")
     with pytest.raises(mt.InvalidModelError, match="no vehicle"):
         mt.simulate("erri-d214-10m", "ICE2", 250 / 3.6, "MF", irregularity="dip-2mm-2m")
+
+
+def test_fade_must_be_at_least_the_shortest_wave():
+    """Half the lead-in carries the fade: shorter than the profile's shortest wave it would
+    itself be a sharp shape (a one-line error naming the smallest lead-in)."""
+    with pytest.raises(mt.InvalidModelError, match="lead_in >= 10"):
+        Irregularity(Sinusoid(1e-3, 5.0), lead_in=6.0)
+    Irregularity(Sinusoid(1e-3, 5.0), lead_in=10.0)
+
+
+def test_sampled_profile_with_a_step_at_its_end_warns():
+    from modal_tbi.errors import PlausibilityWarning
+    from modal_tbi.excitation.profiles import SampledProfile
+
+    x = np.linspace(0.0, 10.0, 11)
+    with pytest.warns(PlausibilityWarning, match="step"):
+        SampledProfile(x, 1e-3 * np.ones_like(x))
+    SampledProfile(x, 1e-3 * np.sin(np.pi * x / 10.0) ** 2)  # tapered ends: no warning
+
+
+def test_a_random_profile_shorter_than_the_run_warns():
+    """Evenly spaced wavenumbers repeat after 2 pi / dOmega (about n_waves x the shortest
+    wavelength): 50 waves over 1-80 m repeat every ~51 m, less than a train's run."""
+    from modal_tbi.errors import PlausibilityWarning
+    from modal_tbi.solvers.interaction import CoupledProblem
+    from modal_tbi.solvers.load_models import build_vehicle_system
+
+    prof = random_profile(german_spectrum("low"), (1.0, 80.0), 50, seed=0)
+    assert prof.period == pytest.approx(2 * np.pi / (prof.omega[1] - prof.omega[0]))
+    ms = mt.load_bridge("erri-d214-10m").modes()
+    vs = build_vehicle_system(mt.trains.ice2(n_carriages=1), "SIM")
+    with pytest.warns(PlausibilityWarning, match="repeats every"):
+        CoupledProblem(ms, vs, ms.damping_ratio, irregularity=Irregularity(prof))
+
+
+def test_contact_spring_needs_a_wheel_mass_and_a_vehicle():
+    from modal_tbi.solvers.interaction.contact import with_contact_spring
+    from modal_tbi.solvers.load_models import build_vehicle_system
+
+    vs = build_vehicle_system(mt.trains.yang_wu_vehicle(), "QC")  # no unsprung mass
+    with pytest.raises(mt.InvalidModelError, match="no wheel mass"):
+        with_contact_spring(vs, 2e9)
+    with pytest.raises(mt.InvalidModelError, match="no vehicle"):
+        mt.sweep("erri-d214-10m", "ICE2", [250 / 3.6], models=("MF",), contact_stiffness=2e9)

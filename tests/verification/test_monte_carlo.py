@@ -191,3 +191,19 @@ def test_profile_flag_of_run_and_sweep(tmp_path, capsys):
     assert rc == 2 and "--profile" in capsys.readouterr().err
     rc = main(["sweep", BRIDGE, "ICE2", "--speeds", "250:260:10", "--profile", str(prof)])
     assert rc == 2 and "interaction model" in capsys.readouterr().err
+
+
+def test_model_names_are_canonical_and_multi_span_bridges_get_their_own_l_phi():
+    """``model="sim"`` is SIM (as in `sweep`); a continuous viaduct's phi'' uses Table 6.2's
+    L_Phi of its spans (not the total length), a mode table caps the static solution at its
+    own modes, and a series of decks has no one L_Phi (no Annex C verdict)."""
+    v = np.array([200.0]) * KMH
+    r = monte_carlo("sbd-three-span", _train(), v, "sim", "german-low", 2, executor="serial")
+    assert r.model == "SIM"
+    L_phi = ec.determinant_length([17.4, 20.3, 19.3], continuous=True)  # Table 6.2: 24.7 m
+    assert r.info["determinant_length_m"] == pytest.approx(L_phi)
+    assert r.phi2[0] == pytest.approx(ec.irregularity_factor(L_phi, r.info["n0_hz"], v[0]))
+    fe = monte_carlo("ava-fe", _train(), v, "SIM", "german-low", 2, executor="serial")
+    assert fe.static_displacement > 0
+    series = monte_carlo("series-3x10m", _train(), v, "SIM", "german-low", 2, executor="serial")
+    assert series.phi2_check()["conservative"] is None

@@ -33,6 +33,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..._validate import positive
+from ...errors import InvalidModelError
 from .vehicles import VehicleSystem
 
 __all__ = ["hertz_stiffness", "with_contact_spring"]
@@ -47,6 +48,16 @@ def hertz_stiffness(axle_load: float, wheel_radius: float = 0.46) -> float:
     return 2.0 * 1.5 * P ** (1.0 / 3.0) / G
 
 
+def _check_wheel_mass(vs: VehicleSystem, j: int) -> None:
+    """A contact spring needs a wheel mass to carry (a massless wheel DOF is singular)."""
+    if not vs.m[j] > 0:
+        raise InvalidModelError(
+            f"contact_stiffness: axle {j} of the {vs.model} model has no wheel mass (e.g. SIM "
+            "without its wheelset mass, a QC with unsprung_mass_kg = 0): give the wheel masses "
+            "or leave the wheels on the rail (no contact_stiffness)"
+        )
+
+
 def _unit_blocks(vs: VehicleSystem, u: int, wheels, k_h: float):
     """The unit `u` grown by the DOFs of its `wheels`: (M, C, K) and the wheels' DOF indices."""
     n = vs.b if vs.unit_sizes is None else int(vs.unit_sizes[u])
@@ -57,6 +68,7 @@ def _unit_blocks(vs: VehicleSystem, u: int, wheels, k_h: float):
     cv = np.reshape(vs.cvec, (vs.P.size, vs.b))
     for i, j in enumerate(wheels):
         d = n + i
+        _check_wheel_mass(vs, j)
         M[d, d], C[d, d], K[d, d] = vs.m[j], vs.c[j], vs.k[j] + k_h
         K[:n, d] = K[d, :n] = kv[j, :n]
         C[:n, d] = C[d, :n] = cv[j, :n]
@@ -79,6 +91,7 @@ def with_contact_spring(vs: VehicleSystem, k_contact: float) -> VehicleSystem:
     for j in np.flatnonzero(vs.unit_of < 0):
         if vs.m[j] == 0 and vs.c[j] == 0 and vs.k[j] == 0:
             continue  # a moving force: no wheel to spring
+        _check_wheel_mass(vs, j)
         units.append((np.array([[vs.m[j]]]), np.array([[vs.c[j]]]), np.array([[vs.k[j] + k_h]])))
         first.append(vs.axle_positions[j])
         wheel_dof[int(j)] = (len(units) - 1, 0)

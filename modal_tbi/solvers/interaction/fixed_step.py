@@ -141,17 +141,20 @@ def _train_position_step(
     """Step in train position ds, number of steps and the exit position s_end.
 
     ds is the time step bound times the reference speed (the lowest), rounded down so that
-    the steps end exactly when the last wheel leaves the span.
+    the steps end exactly when the last wheel leaves the span.  Every bound scales with
+    1 / steps_per_period (the values below are those of the default 10), so doubling it
+    halves the step whichever bound sets it (the step check relies on that).
     """
     ms, vs = pb.ms, pb.vs
     f_hi = pb.highest_frequency()
+    refine = steps_per_period / 10.0
     # the interaction force varies at the bridge frequencies: keep >= 40 steps per period
     # of the first mode even when few modes are used
-    dt_max = min(1.0 / (steps_per_period * f_hi), 1.0 / (40.0 * float(ms.f[0])))
+    dt_max = min(1.0 / (steps_per_period * f_hi), 1.0 / (40.0 * refine * float(ms.f[0])))
     ds = float(v.min() if v_ref is None else min(v_ref, v.min())) * dt_max
     # a track approach (`modes.approach.TrackLine`) bends the wheel path over its length l:
     # at least 4 steps per l (measured: peaks within 0.2 % of solve_ivp at 1 step per l)
-    ds = min(ds, 0.25 * float(getattr(ms, "path_scale", math.inf)))
+    ds = min(ds, 0.25 * float(getattr(ms, "path_scale", math.inf)) / refine)
     # a track profile: 2 x steps_per_period steps per shortest wavelength (its v^2 r'' acts
     # on the wheels directly; measured, ICE 2 on the ERRI 10 m beam, German low 1-80 m: peak
     # deck acceleration -0.53 % against solve_ivp at 10 steps per wavelength, -0.13 % at 20,

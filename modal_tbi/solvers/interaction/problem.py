@@ -46,10 +46,13 @@ modal free vibration (followed until its decaying bound falls below the peak).
 
 from __future__ import annotations
 
+import math
+import warnings
+
 import numpy as np
 from numpy.typing import NDArray
 
-from ...errors import InvalidModelError
+from ...errors import InvalidModelError, PlausibilityWarning
 from ...excitation.track import Evaluator, Irregularity
 from ...modes import ModeShapes
 from ..peaks import PeakResult
@@ -58,6 +61,21 @@ from .ivp import ivp
 from .vehicles import VehicleSystem
 
 FloatArray = NDArray[np.float64]
+
+
+def _check_period(irr: Irregularity | None, vs: VehicleSystem, length: float) -> None:
+    """Warn when a random profile repeats within the stretch a run covers (lead-in, train,
+    line): the realisation is then periodic, not a sample of the spectrum."""
+    period = getattr(getattr(irr, "profile", None), "period", math.inf)
+    a = vs.axle_positions
+    run = irr.lead_in + float(a[-1] - a[0]) + length if irr is not None else 0.0
+    if period < run:
+        warnings.warn(
+            f"the random profile repeats every {period:.4g} m, less than the {run:.4g} m the "
+            "run covers (lead-in, train, line): use more waves (n_waves)",
+            PlausibilityWarning,
+            stacklevel=3,
+        )
 
 
 class CoupledProblem:
@@ -85,6 +103,7 @@ class CoupledProblem:
         self.ms = modes
         self.irregularity = None if irregularity is None or irregularity.smooth else irregularity
         self.deck_start = float(deck_start)
+        _check_period(self.irregularity, vehicles, modes.span)
         self.vs = vehicles
         self.zeta = np.asarray(zeta, dtype=float)
         self.conv = bool(convective)
