@@ -112,11 +112,11 @@ def fits() -> list[dict]:
 def limit(tiny: bool) -> list[dict]:
     tr = mt.Train("ICE2-3", mt.ice2().vehicles[:3])
     v = 227.5 / KMH
-    ells = (0.845, 0.1, 0.0) if tiny else (1.6, 0.845, 0.4, 0.2, 0.1, 0.05, 0.02, 0.01, 0.0)
+    ells = (0.845, 0.0) if tiny else (1.6, 0.845, 0.4, 0.2, 0.1, 0.05, 0.02, 0.01, 0.0)
     rows = []
     for ell in ells:
         row = {"approach_length_m": ell}
-        for m in ("MF", "SIM", "MM"):
+        for m in ("MF", "SIM") if tiny else ("MF", "SIM", "MM"):
             kw = {} if m == "MF" else {"method": "ivp"}
             r = _quiet(mt.simulate, "ava", tr, v, model=m, approach_length=ell, **kw)
             row[m] = round(r.peak_acceleration.value, 5)

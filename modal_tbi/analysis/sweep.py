@@ -485,7 +485,7 @@ def _check_resources(
     steps_per_period: float,
     limits: _limits.Limits,
     options_tbi: tuple,
-) -> None:
+) -> None:  # options_tbi: (convective, sim_wheel_mass[, irregularity, contact_stiffness])
     """Refuse the sweep before it starts if its estimated memory or work is beyond `limits`.
 
     Moving forces run the trains in up to `n_workers` threads (the memory of the largest
@@ -494,7 +494,7 @@ def _check_resources(
     of all jobs adds up.
     """
     n_obs = s.x_obs.size
-    convective, sim_wheel_mass, irr, k_contact = options_tbi
+    convective, sim_wheel_mass, irr, k_contact = (*options_tbi, None, None)[:4]
     n_proc = max(1, min(n_workers, v.size // 8))
     mf_mem, mf_ev, tbi_mem, tbi_ev = [], 0.0, [0.0], 0.0
     for lm in lms:

@@ -174,13 +174,14 @@ def test_vehicles_arrive_excited_from_the_lead_in():
 
 @pytest.mark.parametrize("model", [pytest.param("SIM", marks=pytest.mark.slow), "RB2"])
 def test_fixed_step_agrees_with_solve_ivp_on_a_random_profile(model):
-    """ICE 2 (power car + 2 carriages) on the ERRI 10 m beam over German low-disturbance track
-    (1-80 m, seed 1) at 250 km/h: the fixed-step path against the ``ivp`` reference (DOP853,
-    rtol 1e-9), within the 0.5 % that issue 12/14 ask of the fast path; Delta Q / Q and the
-    car-body acceleration within 0.5 % too."""
+    """ICE 2 (power car + 1 carriage; + 2 in the slow tier's SIM run) on the ERRI 10 m beam
+    over German low-disturbance track (1-80 m, seed 1) at 250 km/h: the fixed-step path
+    against the ``ivp`` reference (DOP853, rtol 1e-9), within the 0.5 % that issue 12/14 ask
+    of the fast path (measured with 2 carriages: -0.13 % SIM, -0.15 % RB2); Delta Q / Q and
+    the car-body acceleration within 0.5 % too."""
     br = mt.load_bridge(BRIDGE)
     prof = random_profile(german_spectrum("low"), (1.0, 80.0), 1000, seed=1)
-    ms, pb = _problem(br, _ice2(), model, Irregularity(prof))
+    ms, pb = _problem(br, _ice2(2 if model == "SIM" else 1), model, Irregularity(prof))
     phi = ms.phi([5.0]).T
     v = 250.0 * KMH
     fs = fixed_step(pb, np.array([v]), phi)

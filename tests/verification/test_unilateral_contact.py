@@ -35,13 +35,13 @@ def _wheelset(tmp_path, mass=1500.0):
 
 
 def _run(train, model, unilateral, v=30.0):
-    """Over the bump on a 20 m rigid deck (`rigid_deck`'s section, half its span)."""
+    """Over the bump on a 15 m rigid deck (`rigid_deck`'s section)."""
     deck = rigid_deck()
-    ms = mt.SimplySupportedBeam(20.0, deck.EI, deck.mass_per_length, 0.02).modes(n_modes=1)
+    ms = mt.SimplySupportedBeam(15.0, deck.EI, deck.mass_per_length, 0.02).modes(n_modes=1)
     vs = with_contact_spring(build_vehicle_system(train, model), K_H)
     irr = Irregularity(BUMP, lead_in=5.0)
     pb = CoupledProblem(ms, vs, ms.damping_ratio, irregularity=irr, unilateral=unilateral)
-    return pb.ivp(v, ms.phi([10.0]).T, rtol=1e-8), vs
+    return pb.ivp(v, ms.phi([7.5]).T, rtol=1e-8), vs
 
 
 def _flights(r):
