@@ -6,8 +6,9 @@
   ``lead_in`` metres before the deck (deck coordinate x = -lead_in) and run over the profile
   on rigid ground until they reach it, so they arrive excited.  The profile is faded in by a
   raised cosine over the first half of the lead-in (r = 0 before x = -lead_in, the full
-  profile from x = -lead_in / 2 on: r, r', r'' stay continuous up to r'' at both ends of the
-  fade, so the start gives the vehicles no step or kink).  Rear vehicles run longer on the
+  profile from x = -lead_in / 2 on: r and r' are continuous, r'' jumps at both ends of the
+  fade by pi^2 r / (2 l_f^2), l_f = lead_in / 2 -- 2e-3 r at the default 100 m, so the start
+  gives the vehicles no step or kink).  Rear vehicles run longer on the
   profile before they reach the deck (the train's length more).  Default 100 m: about 1.2 s at
   300 km/h, several e-folding times of car-body bounce at 20 % of critical damping (1 Hz).
 - **Evaluation**: a random profile is a sum of thousands of cosines, too costly to evaluate at

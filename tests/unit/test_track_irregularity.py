@@ -122,3 +122,16 @@ def test_contact_spring_needs_a_wheel_mass_and_a_vehicle():
         with_contact_spring(vs, 2e9)
     with pytest.raises(mt.InvalidModelError, match="no vehicle"):
         mt.sweep("erri-d214-10m", "ICE2", [250 / 3.6], models=("MF",), contact_stiffness=2e9)
+
+
+def test_lead_in_replaces_that_of_a_given_irregularity_and_the_fade_ends_exactly():
+    irr = Irregularity(Sinusoid(1e-3, 5.0))
+    assert as_irregularity(irr, 50.0).lead_in == 50.0
+    assert as_irregularity(irr).lead_in == irr.lead_in
+    r, dr, d2r = irr.at(np.array([-irr.lead_in]))
+    assert r[0] == 0 and dr[0] == 0 and d2r[0] == 0
+    x = np.array([-0.5 * irr.lead_in])
+    exact = Sinusoid(1e-3, 5.0)
+    got = irr.at(x)
+    for g, e in zip(got, (exact.r(x), exact.dr(x), exact.d2r(x)), strict=True):
+        assert g[0] == pytest.approx(e[0], abs=1e-15)

@@ -172,7 +172,8 @@ def test_vehicles_arrive_excited_from_the_lead_in():
     np.testing.assert_allclose(got_far.acceleration, ref.acceleration, rtol=1e-12)
 
 
-@pytest.mark.parametrize("model", [pytest.param("SIM", marks=pytest.mark.slow), "RB2"])
+@pytest.mark.slow  # the default suite compares fixed step and ivp on a dip past the deck
+@pytest.mark.parametrize("model", ["SIM", "RB2"])
 def test_fixed_step_agrees_with_solve_ivp_on_a_random_profile(model):
     """ICE 2 (power car + 1 carriage; + 2 in the slow tier's SIM run) on the ERRI 10 m beam
     over German low-disturbance track (1-80 m, seed 1) at 250 km/h: the fixed-step path
@@ -188,9 +189,26 @@ def test_fixed_step_agrees_with_solve_ivp_on_a_random_profile(model):
     ref = pb.ivp(v, phi)
     assert fs.acceleration[0, 0] == pytest.approx(ref.acceleration[0, 0], rel=5e-3)
     assert fs.displacement[0, 0] == pytest.approx(ref.displacement[0, 0], rel=5e-3)
-    assert fs.max_load_ratio.max() == pytest.approx(ref.max_load_ratio.max(), rel=5e-3)
+    # Delta Q / Q of every axle (measured within 0.30 %)
+    np.testing.assert_allclose(fs.max_load_ratio, ref.max_load_ratio, rtol=5e-3)
     if model == "RB2":
         assert fs.max_body_acc[0] == pytest.approx(ref.max_body_acc[0], rel=5e-3)
+
+
+def test_wheels_past_the_deck_still_follow_the_profile():
+    """A 5 mm dip 1 m past the deck's end: the front bogie of each car rides it while the
+    rear bogie is still on the deck, so the car body is excited within its window; fixed step
+    (20 steps per period) and ivp agree on the car-body peak and on every axle's Delta Q / Q
+    within 0.5 % (measured 0.06 %; with the wheels past the deck unforced the fixed step
+    gives -43 %)."""
+    br = mt.load_bridge(BRIDGE)
+    ms, pb = _problem(br, _ice2(1), "RB2", Irregularity(CosineDip(5e-3, 3.0, start=br.span + 1.0)))
+    phi = ms.phi([5.0]).T
+    v = 250.0 * KMH
+    fs = fixed_step(pb, np.array([v]), phi, steps_per_period=20)
+    ref = pb.ivp(v, phi)
+    assert fs.max_body_acc[0] == pytest.approx(ref.max_body_acc[0], rel=5e-3)
+    np.testing.assert_allclose(fs.max_load_ratio, ref.max_load_ratio, rtol=5e-3)
 
 
 @pytest.mark.skipif(not compiled_kernel.AVAILABLE, reason="numba not installed")

@@ -51,6 +51,44 @@ def test_intervals_have_their_nominal_coverage():
     assert np.all(np.isnan(small.fractile_high)) and np.all(np.isfinite(small.fractile_low))
 
 
+def test_statistics_of_a_small_sample_by_hand():
+    """x = 1, 2, 3, 4: s = sqrt(5/3) = 1.2909944 (ddof 1), the 95 % interval of the mean
+    2.5 +- t(0.975, 3) s / 2 = 2.5 +- 2.05426; the 95 % fractile of 1 ... 101 is 96 (linear
+    between order statistics) and lies inside its interval."""
+    st = sample_statistics(np.array([[1.0], [2.0], [3.0], [4.0]]))
+    assert st.std[0] == pytest.approx(math.sqrt(5.0 / 3.0), rel=1e-12)
+    assert st.mean_high[0] - st.mean[0] == pytest.approx(2.05426, rel=1e-5)
+    big = sample_statistics(np.arange(1.0, 102.0)[:, None], p=0.95)
+    assert big.fractile[0] == 96.0
+    assert big.fractile_low[0] <= big.fractile[0] <= big.fractile_high[0]
+
+
+def test_result_convergence_and_its_fractile_settings():
+    """`MonteCarloResult.convergence` is the running mean of each realisation's worst speed;
+    `statistics` uses the study's fractile and confidence."""
+    from modal_tbi.results.monte_carlo import MonteCarloResult
+
+    x = np.random.default_rng(1).uniform(size=(5, 3))
+    r = MonteCarloResult(
+        "b",
+        "t",
+        "SIM",
+        "german-low",
+        0,
+        np.array([60.0, 70.0, 80.0]),
+        {"acceleration": x},
+        {"acceleration": np.zeros(3)},
+        1.0,
+        np.zeros(3),
+        info={"fractile": 0.9, "confidence": 0.8},
+    )
+    n, mean, _ = r.convergence()
+    assert n.tolist() == [2, 3, 4, 5]
+    assert mean[-1] == pytest.approx(x.max(axis=1).mean(), rel=1e-12)
+    st = r.statistics()
+    assert st.p == 0.9 and st.confidence == 0.8
+
+
 def test_standard_error_falls_as_one_over_root_n():
     """The running standard error of the mean is s_N / sqrt(N) (its definition) and falls as
     1/sqrt(N): from N = 100 to 400 by a factor 2 within 10 % (the spread of s_N at N = 100 is
@@ -94,6 +132,25 @@ def test_same_seed_same_numbers_on_any_number_of_workers(serial_run):
         np.testing.assert_array_equal(two.samples[q], serial_run.samples[q])
     other = monte_carlo(BRIDGE, _train(), SPEEDS, "SIM", "german-low", 2, seed=5, workers=1)
     assert not np.allclose(other.samples["acceleration"], serial_run.samples["acceleration"][:2])
+    # no realisation of one seed is one of another's (streams do not overlap)
+    for row in other.samples["acceleration"]:
+        assert not np.any(np.all(row == serial_run.samples["acceleration"], axis=1))
+
+
+def test_realisation_i_is_the_ith_spawned_seed_sequence():
+    """Realisation i's phases are those of ``SeedSequence(seed).spawn(n)[i]`` (the module's
+    statement), exactly."""
+    from modal_tbi.excitation.io import spectrum_function
+    from modal_tbi.excitation.profiles import random_profile
+    from modal_tbi.studies.monte_carlo import _profile
+
+    task = {"index": 2, "seed": 7, "spectrum": "german-low", "wavelengths": [1.0, 80.0]}
+    task |= {"n_waves": 50, "lead_in": 100.0}
+    child = np.random.SeedSequence(7).spawn(3)[2]
+    ref = random_profile(
+        spectrum_function("german-low"), (1.0, 80.0), 50, seed=np.random.default_rng(child)
+    )
+    np.testing.assert_array_equal(_profile(task).profile.phase, ref.phase)
 
 
 def test_smooth_row_is_the_smooth_track_sweep_and_profiles_differ(serial_run):
@@ -108,6 +165,7 @@ def test_smooth_row_is_the_smooth_track_sweep_and_profiles_differ(serial_run):
     assert np.all(np.abs(acc - serial_run.smooth["acceleration"]) > 0)
     L_phi = ec.determinant_length([10.0])
     n0 = serial_run.info["n0_hz"]
+    assert n0 == pytest.approx(float(mt.load_bridge(BRIDGE).modes().f[0]), rel=1e-12)
     assert serial_run.phi2[0] == pytest.approx(ec.irregularity_factor(L_phi, n0, SPEEDS[0]))
     doc = json.loads(json.dumps(serial_run.to_dict()))
     assert doc["n_realisations"] == 3
