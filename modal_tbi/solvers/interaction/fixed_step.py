@@ -318,7 +318,7 @@ def _lead_in_states(pb: CoupledProblem, ds: float, unit_first, Dinv, v, track):
     n_v, n_u, b = v.size, vs.n_units, vs.b
     a_pos = vs.axle_positions
     target = np.maximum(unit_first, 0)
-    first = np.array([a_pos[w].min() for w in _unit_wheels(vs)])
+    first, _ = vs.unit_extents()
     # the first wheel at x = target ds - first when the window opens: start lead_in before
     lead_steps = int(math.ceil((pb.lead_in + float(np.max(target * ds - first))) / ds)) + 2
     has = vs.unit_of >= 0
@@ -373,13 +373,7 @@ def _unit_windows(pb: CoupledProblem, ds: float) -> tuple[NDArray[np.int_], NDAr
     Outside its window a unit is at rest (not yet arrived) or gone (no longer coupled), so only
     the units in their window (contiguous, the units being ordered front to rear) are stepped.
     """
-    vs = pb.vs
-    a_pos = vs.axle_positions
-    first_a = np.full(vs.n_units, np.inf)
-    last_a = np.full(vs.n_units, -np.inf)
-    has = vs.unit_of >= 0
-    np.minimum.at(first_a, vs.unit_of[has], a_pos[has])
-    np.maximum.at(last_a, vs.unit_of[has], a_pos[has])
+    first_a, last_a = pb.vs.unit_extents()
     unit_first = np.floor(first_a / ds).astype(int) - 1  # step k updates to s_{k+1}
     unit_last = np.ceil((last_a + pb.L) / ds).astype(int)
     if np.any(np.diff(unit_first) < 0) or np.any(np.diff(unit_last) < 0):  # pragma: no cover

@@ -164,12 +164,7 @@ def _max_load_ratio(max_dq, contact, J, P) -> None:
 def _body_window(vs, L: float, v: float, tt: FloatArray) -> FloatArray:
     """(n_t, n_u) True while a unit has a wheel on the span (its first wheel entered, its last
     not yet left): where the car-body acceleration is reported, as on the fixed-step path."""
-    a = vs.axle_positions
-    first = np.full(vs.n_units, np.inf)
-    last = np.full(vs.n_units, -np.inf)
-    has = vs.unit_of >= 0
-    np.minimum.at(first, vs.unit_of[has], a[has])
-    np.maximum.at(last, vs.unit_of[has], a[has])
+    first, last = vs.unit_extents()
     s = v * tt[:, None]
     return (s >= first[None]) & (s <= last[None] + L)
 

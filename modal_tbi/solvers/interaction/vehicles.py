@@ -106,6 +106,16 @@ class VehicleSystem:
     def b(self) -> int:
         return int(self.M_u.shape[1]) if self.M_u.ndim == 3 else 0
 
+    def unit_extents(self) -> tuple[FloatArray, FloatArray]:
+        """Positions in the train [m] of each unit's first and last wheel, (n_units,) each
+        (inf / -inf for a unit without wheels)."""
+        first = np.full(self.n_units, np.inf)
+        last = np.full(self.n_units, -np.inf)
+        has = self.unit_of >= 0
+        np.minimum.at(first, self.unit_of[has], self.axle_positions[has])
+        np.maximum.at(last, self.unit_of[has], self.axle_positions[has])
+        return first, last
+
     def frequencies_on_rigid_track(self) -> FloatArray:
         """Natural frequencies [Hz] of every unit with its wheels held fixed (rigid track):
         (n_units, b), ascending; NaN beyond a unit's own DOFs (units padded to a common size,
