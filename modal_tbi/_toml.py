@@ -16,7 +16,7 @@ from os import PathLike
 from pathlib import Path
 from typing import Any
 
-from .errors import DataFileError
+from .errors import DataFileError, closest_name
 
 try:
     import tomllib
@@ -126,3 +126,16 @@ def read_toml(path: str | PathLike[str]) -> dict[str, Any]:
             f"{path}: is nested too deeply to read (arrays or tables inside each other): "
             "a data file needs at most a few levels"
         ) from None
+
+
+def unknown_keys(keys, allowed, where: str, what: str = "", lead: str = "allowed are") -> None:
+    """Refuse the first key not in `allowed`: ``"{where}: unknown field 'k'{what}: did you mean
+    ...? {lead} a, b, c"`` (the one message of every data file's key check)."""
+    allowed = list(allowed)
+    for key in keys:
+        if key not in allowed:
+            hint = closest_name(str(key), allowed)
+            did = f"did you mean {hint!r}? " if hint else ""
+            raise DataFileError(
+                f"{where}: unknown field {key!r}{what}: {did}{lead} {', '.join(allowed)}"
+            )

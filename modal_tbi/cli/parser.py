@@ -118,13 +118,24 @@ def _approach_arg(p: argparse.ArgumentParser) -> None:
     )
 
 
-def _analysis_args(p: argparse.ArgumentParser) -> None:
-    _mode_args(p)
-    _approach_arg(p)
+def _worker_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--workers", type=_workers, default=None, help="local worker processes (>= 1)")
+    p.add_argument(
+        "--scheduler", metavar="ADDRESS", type=_address, help="dask.distributed scheduler address"
+    )
+
+
+def _damping_points_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--zeta-add", type=float, default=0.0, metavar="PCT", help="additional damping [%%]"
     )
     p.add_argument("--points", metavar="X1,X2,...", help="output points [m] (default: midspan)")
+
+
+def _analysis_args(p: argparse.ArgumentParser) -> None:
+    _mode_args(p)
+    _approach_arg(p)
+    _damping_points_args(p)
     p.add_argument(
         "--deck-max",
         action="store_true",
@@ -250,20 +261,14 @@ def _monte_carlo_command(sub) -> None:
         help="EN 1991-2 Annex C comparison: phi''/2 (careful) or phi'' (standard)",
     )
     _mode_args(p)
-    p.add_argument(
-        "--zeta-add", type=float, default=0.0, metavar="PCT", help="additional damping [%%]"
-    )
-    p.add_argument("--points", metavar="X1,X2,...", help="output points [m] (default: midspan)")
+    _damping_points_args(p)
     p.add_argument(
         "--steps-per-period",
         type=float,
         default=10.0,
         help="fixed steps per period of the highest frequency",
     )
-    p.add_argument("--workers", type=_workers, default=None, help="local worker processes (>= 1)")
-    p.add_argument(
-        "--scheduler", metavar="ADDRESS", type=_address, help="dask.distributed scheduler address"
-    )
+    _worker_args(p)
     p.add_argument(
         "--checkpoint",
         metavar="FILE",
@@ -398,10 +403,7 @@ def _batch_command(sub, name: str, helptext: str):
         default=3,
         help="spans (decks) of a continuous beam (series)",
     )
-    p.add_argument("--workers", type=_workers, default=None, help="local worker processes (>= 1)")
-    p.add_argument(
-        "--scheduler", metavar="ADDRESS", type=_address, help="dask.distributed scheduler address"
-    )
+    _worker_args(p)
     p.add_argument("--out", metavar="FILE", help="write the table (.csv, .json, .nc)")
     p.add_argument("--plot", metavar="PNG", help="write a figure")
     p.add_argument("--json", action="store_true", help="print one JSON document on stdout")

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from .._toml import read_text, read_toml, short_repr
+from .._toml import read_text, read_toml, short_repr, unknown_keys
 from ..errors import DataFileError, InvalidModelError, closest_name
 from .profiles import (
     CosineDip,
@@ -49,14 +49,7 @@ SPECTRA = ("german-low", "german-high", *(f"fra-{k}" for k in range(1, 7)))
 
 
 def _check_keys(data: dict[str, Any], kind: str, p: Path) -> None:
-    allowed = (*_COMMON, *_KEYS[kind])
-    for key in data:
-        if key not in allowed:
-            hint = closest_name(str(key), list(allowed))
-            did = f"did you mean {hint!r}? " if hint else ""
-            raise DataFileError(
-                f"{p}: unknown field {key!r} for type {kind!r}: {did}use {', '.join(allowed)}"
-            )
+    unknown_keys(data, (*_COMMON, *_KEYS[kind]), str(p), f" for type {kind!r}", "use")
     for key, required in _KEYS[kind].items():
         if required and key not in data:
             raise DataFileError(f"{p}: field {key!r} is missing for type {kind!r}: add it")

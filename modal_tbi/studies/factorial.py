@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._toml import read_toml, short_repr
+from .._toml import read_toml, short_repr, unknown_keys
 from ..analysis import sweep
 from ..analysis.speeds import parse_speeds
 from ..bridges import catalogue_bridges, load_bridge
@@ -775,13 +775,7 @@ class Design:
 
 
 def _unknown_keys(keys, allowed: Sequence[str], where: str) -> None:
-    for key in keys:
-        if key not in allowed:
-            hint = closest_name(str(key), list(allowed))
-            did = f"did you mean {hint!r}? " if hint else ""
-            raise DataFileError(
-                f"{where}: unknown field {key!r}: {did}allowed are {', '.join(allowed)}"
-            )
+    unknown_keys(keys, allowed, where)
 
 
 def _typed(data: Mapping, key: str, types: tuple, where: str, fix: str, default: Any = None):

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from .._toml import read_text, read_toml, short_repr
+from .._toml import read_text, read_toml, short_repr, unknown_keys
 from ..errors import DataFileError, InvalidModelError, bad_value, closest_name
 from ..units import KN
 from .model import _POSITION_TOL, DATA_DIR, TRAIN_CATEGORIES, Train, VehicleData, build_train
@@ -371,14 +371,7 @@ CATALOGUE_FILE_KEYS = ("catalogue", "catalogue_order")
 
 
 def _check_train_keys(data: Mapping[str, Any], p: Path) -> None:
-    allowed = TRAIN_KEYS + CATALOGUE_FILE_KEYS
-    for key in data:
-        if key not in allowed:
-            hint = closest_name(str(key), list(allowed))
-            did = f"did you mean {hint!r}? " if hint else ""
-            raise DataFileError(
-                f"{p}: unknown field {key!r}: {did}allowed are {', '.join(allowed)}"
-            )
+    unknown_keys(data, TRAIN_KEYS + CATALOGUE_FILE_KEYS, str(p))
 
 
 def train_from_toml(path: str | PathLike[str]) -> Train:
