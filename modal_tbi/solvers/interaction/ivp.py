@@ -186,30 +186,44 @@ class _Separations:
     def __init__(self, rhs: _CoupledRHS) -> None:
         vs = rhs.pb.vs
         self.rhs = rhs
-        self.wheels = np.flatnonzero(vs.contact_dof >= 0) if rhs.pb.unilateral else []
+        self.wheels = (
+            np.flatnonzero(vs.contact_dof >= 0) if rhs.pb.unilateral else np.zeros(0, dtype=int)
+        )
+        self._last: tuple | None = None
         self.in_air: set[int] = set()
         self.found: list[list] = []
 
-    def _force(self, t: float, Y: FloatArray, j: int) -> float:
-        """F_lin of the spring of wheel j: P + k_H (z - w), w the rail under the wheel."""
+    def _forces(self, t: float, Y: FloatArray) -> FloatArray:
+        """F_lin = P + k_H (z - w) of every spring (w the rail under the wheel), computed once
+        per state: solve_ivp calls the wheels' event functions one after the other with the
+        same (t, Y), so the last evaluation is kept."""
+        key = (t, Y.tobytes())
+        if self._last is not None and self._last[0] == key:
+            return self._last[1]
         rhs = self.rhs
         pb, v = rhs.pb, rhs.v
         n_m = pb.ms.n_modes
+        j = self.wheels
         x = v * t - pb.vs.axle_positions[j]
-        w = float(pb.ms.phi([x]).T[0] @ Y[:n_m]) if 0.0 <= x <= pb.L else 0.0
+        on = (x >= 0.0) & (x <= pb.L)
+        w = np.zeros(j.size)
+        if np.any(on):
+            w[on] = pb.ms.phi(x[on]).T @ Y[:n_m]
         if rhs.track is not None:
-            w += float(rhs.track(np.array([x]))[0][0])
+            w += rhs.track(x)[0]
         z = Y[n_m + pb.vs.contact_dof[j]]
-        return float(pb.vs.P[j] + pb.vs.contact_stiffness * (z - w))
+        F = pb.vs.P[j] + pb.vs.contact_stiffness * (z - w)
+        self._last = (key, F)
+        return F
 
     def events(self) -> list | None:
         """Terminal events: lift-off (F falls through 0) of a wheel on the rail, landing (F
         rises through 0) of a wheel in the air."""
         out = []
-        for j in self.wheels:
+        for i, j in enumerate(self.wheels):
 
-            def ev(t, Y, *args, j=int(j)):
-                return self._force(t, Y, j)
+            def ev(t, Y, *args, i=i):
+                return float(self._forces(t, Y)[i])
 
             ev.terminal = True
             ev.direction = 1.0 if int(j) in self.in_air else -1.0
