@@ -22,7 +22,8 @@ from ..bridges import Bridge, load_bridge
 from ..bridges.beams import en_mode_rule, plausibility
 from ..errors import AccuracyWarning, ContactLossWarning, PlausibilityWarning, bad_value
 from ..modes import ModeSet, ModeShapes
-from ..modes.approach import DEFAULT_APPROACH_LENGTH, track_line
+from ..modes.approach import DEFAULT_APPROACH_LENGTH, check_approach_length, track_line
+from ..modes.rail import rail_path
 from ..results import RunInfo
 from ..solvers.peaks import PeakResult
 from ..trains import Train, TrainSet, load_train
@@ -67,6 +68,8 @@ class Setup:
     lead: float = 0.0
     #: the approach model's characteristic length [m] (0: the wheel path jumps onto the deck)
     approach_length: float = DEFAULT_APPROACH_LENGTH
+    #: the wheels run on the rail images of the shapes (`modes.rail`; `track` is a RailPath)
+    rail_bending: bool = False
 
     @property
     def solver_modes(self) -> ModeShapes:
@@ -169,14 +172,21 @@ def setup(
     deck_points: int = DECK_POINTS,
     limits: _limits.Limits | None = None,
     approach_length: float = DEFAULT_APPROACH_LENGTH,
+    rail_bending: bool = False,
 ) -> Setup:
     """Load the bridge, compute its modes and the output points (see `simulate`)."""
     mode = check_deck_max(deck_max)
+    if not isinstance(rail_bending, bool | np.bool_):
+        raise bad_value("rail_bending", rail_bending, "use True (rails bend) or False")
     br = load_bridge(bridge)
     ms = br.modes(n_modes=n_modes, fmax=fmax, limits=limits)
     za = fraction("zeta_add", zeta_add, "0.005 for 0.5 %", "0.005 = 0.5 %")
     x = _output_points(br.span, points, bool(mode), deck_points, default_points(br))
-    track, lead = track_line(ms, approach_length)
+    if rail_bending:
+        track = rail_path(ms, check_approach_length(approach_length))
+        lead = track.lead
+    else:
+        track, lead = track_line(ms, approach_length)
     return Setup(
         bridge=br,
         modes=ms,
@@ -188,6 +198,7 @@ def setup(
         track=None if track is ms else track,
         lead=lead,
         approach_length=float(approach_length),
+        rail_bending=bool(rail_bending),
     )
 
 
@@ -208,8 +219,16 @@ def run_info(s: Setup, zeta_add: float, **extra) -> RunInfo:
         damping_ratio=tuple(float(z) for z in s.zeta),
         zeta_add=float(zeta_add),
         version=__version__,
-        extra=extra if s.track is None else {"approach_length_m": s.approach_length, **extra},
+        extra=extra if s.track is None else {**_track_info(s), **extra},
     )
+
+
+def _track_info(s: Setup) -> dict:
+    """The info keys of the wheels' line: the approach length, and the rail bending."""
+    info: dict = {"approach_length_m": s.approach_length}
+    if s.rail_bending:
+        info["rail_bending"] = True
+    return info
 
 
 def train_list(train: Train | TrainSet | str | Path | Sequence) -> tuple[str, list[Train]]:

@@ -55,6 +55,7 @@ def simulate(
     ivp_samples_per_period: float = 60.0,
     limits: _limits.Limits | None = None,
     approach_length: float = DEFAULT_APPROACH_LENGTH,
+    rail_bending: bool = False,
     irregularity: Irregularity | Profile | str | Path | None = None,
     lead_in: float | None = None,
     contact_stiffness: float | None = None,
@@ -108,6 +109,9 @@ def simulate(
         The track approach onto a deck whose ends move, as in `sweep` (0: the wheel path jumps
         onto the deck).  With an approach the history starts with the first axle on it, at
         t = -(approach length) / speed < 0 (t = 0: the first axle reaches the deck).
+    rail_bending : bool
+        The wheels on the bending rails, as in `sweep` (the history then starts with the first
+        axle on the rail line, `modes.rail.REACH` x `approach_length` ahead of the deck).
     irregularity, lead_in
         Track profile and lead-in, as in `sweep` (interaction models; moving forces refuse
         it).  The fixed-step history starts when the first axle reaches the solvers' line
@@ -140,7 +144,7 @@ def simulate(
     check_method(method)
     check_steps(steps_per_period)
     limits = _limits.resolve(limits)
-    where = dict(limits=limits, approach_length=approach_length)
+    where = dict(limits=limits, approach_length=approach_length, rail_bending=rail_bending)
     s = setup(bridge, n_modes, fmax, zeta_add, points, deck_max, **where)
     tr = load_train(train)
     if isinstance(tr, TrainSet):

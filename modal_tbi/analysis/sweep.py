@@ -65,6 +65,7 @@ def sweep(
     refine_threshold: float = refine_.THRESHOLD,
     step_check: bool | None = None,
     approach_length: float = DEFAULT_APPROACH_LENGTH,
+    rail_bending: bool = False,
     irregularity: Irregularity | Profile | str | Path | None = None,
     lead_in: float | None = None,
     contact_stiffness: float | None = None,
@@ -117,6 +118,13 @@ def sweep(
         on an elastic foundation hinged to the deck end; `modal_tbi.modes.approach`); default
         0.845 m (two 60E1 rails on 100 MN/m^2, the modulus an assumption); 0: the wheel path
         jumps onto the deck (no approach).  Decks whose ends do not move are unaffected.
+    rail_bending : bool
+        Run the wheels (and the moving forces) on the rails instead of the deck: the rails
+        bend as a beam of characteristic length `approach_length` on an elastic layer over
+        the deck and the embankments (`modal_tbi.modes.rail`), so the wheel path has no kink
+        at the deck ends and joints, and the rails spread each axle load over the deck.  With
+        `contact_stiffness` this is the smooth rail path that makes the deck acceleration of a
+        whole train converge with the stiffness.  Replaces the approach model.  Default: off.
     irregularity : Irregularity, Profile or profile file, optional
         Track profile r(x) (deck coordinates, positive downward) that every wheel of the
         interaction models follows, on the deck and on the rigid track ahead of it
@@ -150,7 +158,7 @@ def sweep(
     """
     lms, irr = _models_and_profile(models, irregularity, lead_in, contact_stiffness)
     limits = _limits.resolve(limits)
-    where = dict(limits=limits, approach_length=approach_length)
+    where = dict(limits=limits, approach_length=approach_length, rail_bending=rail_bending)
     s = setup(bridge, n_modes, fmax, zeta_add, points, deck_max, **where)
     name, trains = train_list(train)
     v = check_speeds(speeds)

@@ -247,6 +247,7 @@ def _cmd_run(a) -> int:
         irregularity=_profile(a.profile),
         lead_in=a.lead_in,
         contact_stiffness=a.contact_stiffness,
+        rail_bending=a.rail_bending,
         unilateral_contact=a.unilateral,
     )
     if out:
@@ -301,6 +302,7 @@ def _cmd_sweep(a) -> int:
         irregularity=_profile(a.profile),
         lead_in=a.lead_in,
         contact_stiffness=a.contact_stiffness,
+        rail_bending=a.rail_bending,
     )
     if out:
         r.write(out)
@@ -670,6 +672,7 @@ def _cmd_monte_carlo(a) -> int:
         zeta_add=_zeta_add(a.zeta_add),
         steps_per_period=a.steps_per_period,
         contact_stiffness=a.contact_stiffness,
+        rail_bending=a.rail_bending,
         fractile=a.fractile,
         confidence=a.confidence,
         maintenance=a.maintenance,

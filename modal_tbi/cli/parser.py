@@ -198,6 +198,13 @@ def _profile_args(p: argparse.ArgumentParser, profile: bool = True) -> None:
             "wheels kept on the rail (e.g. 2.6e9: Hertz at 170 kN); default none",
         )
     p.add_argument(
+        "--rail-bending",
+        action="store_true",
+        help="run the wheels on the rails bending over the deck ends (beam of the approach "
+        "length on an elastic layer): no kink in the wheel path, the axle loads spread; use it "
+        "with --contact-stiffness",
+    )
+    p.add_argument(
         "--lead-in",
         type=_lead_in,
         default=None,

@@ -759,6 +759,8 @@ def _info_doc(info: RunInfo) -> dict[str, Any]:
         doc["step_check"] = info.extra["step_check"]
     if "approach_length_m" in info.extra:  # the track approach onto a deck whose ends move
         doc["approach_length_m"] = info.extra["approach_length_m"]
+    if info.extra.get("rail_bending"):  # the wheels on the rail images (`modes.rail`)
+        doc["rail_bending"] = True
     if "irregularity" in info.extra:  # the track profile of the interaction models
         doc["irregularity"] = dict(info.extra["irregularity"])
     if "contact_stiffness_N_per_m" in info.extra:  # a wheel-rail contact spring

@@ -86,6 +86,7 @@ def monte_carlo(
     zeta_add: float = 0.0,
     steps_per_period: float = 10.0,
     contact_stiffness: float | None = None,
+    rail_bending: bool = False,
     fractile: float = 0.95,
     confidence: float = 0.95,
     maintenance: str = "careful",
@@ -108,7 +109,7 @@ def monte_carlo(
         Band [m] and number of cosines of each profile (`excitation.profiles.random_profile`).
     lead_in : float
         Profile run ahead of the deck [m] (`excitation.track`).
-    points, n_modes, fmax, zeta_add, steps_per_period, contact_stiffness
+    points, n_modes, fmax, zeta_add, steps_per_period, contact_stiffness, rail_bending
         As in `sweep`.
     fractile, confidence : float
         The fractile reported per speed and the level of every interval (`stats.montecarlo`).
@@ -118,12 +119,12 @@ def monte_carlo(
         As in `runner.run_tasks`: one task per realisation and one on smooth track.
     """
     model, n, seed = _check_options(model, spectrum, n_realisations, seed, maintenance)
-    if contact_stiffness is not None and steps_per_period < CONTACT_STEPS:
+    if contact_stiffness is not None and not rail_bending and steps_per_period < CONTACT_STEPS:
         warnings.warn(
             f"steps_per_period={steps_per_period:g} with a contact spring: the deck ends' kink "
             f"rings the wheels and the deck acceleration needs >= {CONTACT_STEPS:g} steps per "
             "period (measured -15 % at 10 on the ERRI beam; the realisations run without the "
-            "step check)",
+            "step check), or use rail_bending=True",
             AccuracyWarning,
             stacklevel=2,
         )
@@ -152,6 +153,8 @@ def monte_carlo(
         "steps_per_period": float(steps_per_period),
         "contact_stiffness": None if contact_stiffness is None else float(contact_stiffness),
     }
+    if rail_bending:  # only when set: the keys of existing checkpoints stay valid
+        common["rail_bending"] = True
     tasks = []
     for i in range(-1, n):  # -1: smooth track
         task = {**common, "index": i}
@@ -218,6 +221,7 @@ def _sweep(task: dict[str, Any], br, tr):
         step_check=False,
         irregularity=_profile(task),
         contact_stiffness=task["contact_stiffness"],
+        rail_bending=bool(task.get("rail_bending", False)),
     )
 
 
