@@ -137,9 +137,10 @@ def sweep(
     contact_stiffness : float, optional
         Interaction models: a linear wheel–rail spring [N/m per axle] under every wheel
         instead of wheels kept on the rail (`solvers.interaction.contact`; e.g.
-        `hertz_stiffness` of the axle load).  Bilateral; the rail path has no bending across
-        the deck ends, so for whole trains the deck acceleration does not converge with the
-        stiffness (the module says why).  Default: none (the wheels follow the rail).
+        `hertz_stiffness` of the axle load).  Bilateral.  Use it with `rail_bending`: on the
+        deck-only path the kink at the deck ends rings the wheels, and for whole trains the
+        deck acceleration does not converge with the stiffness (the module says why).
+        Default: none (the wheels follow the rail).
     step_check : bool, optional
         Interaction models: estimate the time-step error a posteriori by rerunning, per
         train, the lowest speed (the coarsest step in time) and the speeds of the largest

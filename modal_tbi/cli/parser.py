@@ -255,7 +255,7 @@ def _monte_carlo_command(sub) -> None:
         type=float,
         metavar="N_PER_M",
         help="linear wheel-rail spring per axle [N/m] instead of wheels kept on the rail "
-        "(use --steps-per-period 80 or more: see the README)",
+        "(with --rail-bending; without it use --steps-per-period 80 or more: see the README)",
     )
     p.add_argument(
         "--fractile", type=_probability, default=0.95, help="fractile reported per speed"

@@ -25,7 +25,9 @@ rails add neither mass nor stiffness to the deck).  By reciprocity a wheel load 
 reaches the deck through the layer as the distribution ``P G(x - x_P)``, whose generalised
 force is ``P r_n(x_P)``: the same image carries motion and load, so every solver (the exact
 moving-force one included: the image is again an exponential sum per segment) runs on it
-unchanged.  The deck's own response (outputs at the deck points, internal forces) stays on the
+unchanged.  The rails' mass and bending stiffness are not added to the deck's (two 60E1 rails,
+12.8 MN m^2, are 0.34 % of the ERRI 10 m beam's EI), and they couple the decks of a
+`SpanSeries` only through the wheel path and the spread of the loads, not by a stiffness.  The deck's own response (outputs at the deck points, internal forces) stays on the
 deck modes.
 
 Solution: on every segment of the deck line the particular solution of a term ``C exp(lam x)``

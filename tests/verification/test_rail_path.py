@@ -16,7 +16,10 @@ References and tolerances:
   path is smooth (issue 14): ICE 2 at its resonance on the ERRI 10 m beam (SIM), within the
   package's 0.5 % at 1.5e10 and 1.5e11 N/m (measured -0.08 %, -0.04 % at 10 steps per period;
   -0.49 % at 1.5e9), while on the deck-only path the deck acceleration grows with the stiffness
-  (measured +26 %, +81 %, +303 %: the issue's pitfall).
+  (measured +26 %, +81 %, +303 %: the issue's pitfall);
+- the fixed step against solve_ivp on the rail path (ICE 2's power car and two coaches at
+  304 km/h, SIM, with and without the Hertz spring): the package's 0.5 % (measured 1.7e-5 with
+  the spring, 6.9e-5 without; Delta Q/Q 0.1941 both).
 """
 
 from __future__ import annotations
@@ -164,6 +167,22 @@ def test_contact_spring_converges_to_the_constrained_model_on_the_rail_path():
     with pytest.warns(ContactLossWarning):  # the rung wheels even pull on the rail
         assert _sim_peak(contact_stiffness=1.5e10) > 1.3 * deck
     assert ref < deck  # the rails spread the loads: the smooth path lowers the peak
+
+
+@pytest.mark.parametrize(
+    "contact", [pytest.param(False, marks=pytest.mark.slow), True], ids=["constrained", "hertz"]
+)
+def test_fixed_step_against_solve_ivp_on_the_rail_path(contact):
+    from modal_tbi.solvers.interaction.contact import hertz_stiffness
+
+    tr = mt.Train("ICE2-3", mt.ice2().vehicles[:3])
+    kw = dict(rail_bending=True, contact_stiffness=hertz_stiffness(170e3) if contact else None)
+    fixed = mt.simulate("erri-d214-10m", tr, V_RES, "SIM", **kw)
+    ivp = mt.simulate("erri-d214-10m", tr, V_RES, "SIM", method="ivp", **kw)
+    assert fixed.peak_acceleration.value == pytest.approx(ivp.peak_acceleration.value, rel=5e-3)
+    assert fixed.peak_displacement.value == pytest.approx(ivp.peak_displacement.value, rel=5e-3)
+    np.testing.assert_allclose(fixed.max_load_ratio, ivp.max_load_ratio, rtol=0, atol=5e-3)
+    assert fixed.t[0] < 0  # the history starts with the first axle on the rail line
 
 
 def test_rail_path_object():

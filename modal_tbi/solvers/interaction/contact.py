@@ -13,11 +13,18 @@ step through the units' rigid-track frequencies.  Wheels without mass (vehicles 
 forces) keep their constant force.  The spring is bilateral: it can pull (the contact ratio
 reports where that would be a loss of contact).
 
-The rail path is the one of the constrained model: there is no rail bending across the deck
-ends, so the slope kink of the rail at the abutment of a deflected deck and the curvature
-jumps of sharp profile shapes ring the wheel at the contact frequency (issue 14 states the
-pitfall: for a whole train the deck acceleration then grows with k_H; displacements and
-contact forces of a single axle converge to the constrained model).
+The rail path is the solvers' line: on the deck-only line (the default) the rail has a slope
+kink at the abutment of a deflected deck (and a jump at a moving end without the approach
+model), which rings the wheel at the contact frequency: for a whole train the deck
+acceleration then grows with k_H (issue 14 states the pitfall; displacements and contact
+forces of a single axle converge to the constrained model).  ``rail_bending=True`` runs the
+wheels on the rails bending over the deck ends (`modal_tbi.modes.rail`): the path is C2 and
+the deck acceleration converges to the constrained model's on the same path
+(tests/verification/test_rail_path.py: ICE 2 at resonance on the ERRI 10 m beam within 0.5 %
+from 1.5e9 N/m on).  The profile r(x) is taken as the wheel's path itself: no geometric
+filtering by the wheel radius (a wheel of radius R follows a profile while its curvature stays
+below 1/R; the shipped spectra's band, wavelengths of 1 m and more, stays far below it), so
+curvature jumps of a sharp profile shape still ring the wheel.
 
 Hertz linearisation (`hertz_stiffness`): ``delta = G P^(2/3)`` per wheel with
 ``G = 4.57e-8 R^-0.149`` m/N^(2/3) for a conical wheel tread of radius R (the formula in Zhai,
