@@ -62,7 +62,8 @@ class Setup:
     #: (the speed refinement treats their maximum as one curve); None otherwise
     deck: NDArray[np.bool_] | None = None
     #: the modes continued over the track approaches (`modes.approach.TrackLine`) where a
-    #: deck end moves; None: the solvers run on the deck modes (wheel path jumps or no end moves)
+    #: deck end moves, or their rail images (`modes.rail.RailPath`, ``rail_bending``); None:
+    #: the solvers run on the deck modes (wheel path jumps or no end moves)
     track: ModeShapes | None = None
     #: where the deck starts on the solvers' line [m] (the approach length; 0 without track)
     lead: float = 0.0

@@ -17,14 +17,17 @@ References and tolerances:
   package's 0.5 % at 1.5e10 and 1.5e11 N/m (measured -0.08 %, -0.04 % at 10 steps per period;
   -0.49 % at 1.5e9), while on the deck-only path the deck acceleration grows with the stiffness
   (measured +26 %, +81 %, +303 %: the issue's pitfall);
-- the fixed step against solve_ivp on the rail path (ICE 2's power car and two coaches at
-  304 km/h, SIM, with and without the Hertz spring): the package's 0.5 % (measured 1.7e-5 with
-  the spring, 6.9e-5 without; Delta Q/Q 0.1941 both).
+- the fixed step against solve_ivp on the rail path (ICE 2's power car and a coach at
+  304 km/h, SIM, with and without the Hertz spring): the package's 0.5 % (measured 1.2e-5 with
+  the spring, 1.3e-4 without; Delta Q/Q 0.154 both);
+- the options reach the rails: `approach_length` sets l (and the lead), the step in train
+  position stays below l / 4, `select` and `with_damping` act on the deck modes.
 """
 
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -32,7 +35,7 @@ from scipy.integrate import quad, solve_ivp
 from scipy.interpolate import CubicSpline
 
 import modal_tbi as mt
-from modal_tbi.errors import ContactLossWarning, InvalidModelError
+from modal_tbi.errors import AccuracyWarning, ContactLossWarning, InvalidModelError
 from modal_tbi.modes.approach import DEFAULT_APPROACH_LENGTH
 from modal_tbi.modes.rail import REACH, RailPath, rail_path
 from modal_tbi.units import KMH
@@ -175,7 +178,7 @@ def test_contact_spring_converges_to_the_constrained_model_on_the_rail_path():
 def test_fixed_step_against_solve_ivp_on_the_rail_path(contact):
     from modal_tbi.solvers.interaction.contact import hertz_stiffness
 
-    tr = mt.Train("ICE2-3", mt.ice2().vehicles[:3])
+    tr = mt.Train("ICE2-2", mt.ice2().vehicles[:2])
     kw = dict(rail_bending=True, contact_stiffness=hertz_stiffness(170e3) if contact else None)
     fixed = mt.simulate("erri-d214-10m", tr, V_RES, "SIM", **kw)
     ivp = mt.simulate("erri-d214-10m", tr, V_RES, "SIM", method="ivp", **kw)
@@ -220,3 +223,68 @@ def test_cli_rail_bending(capsys):
     assert main(["sweep", "erri-d214-10m", "ICE2", "--speeds", "200:210:10", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert "rail_bending" not in doc["info"]
+
+
+def test_short_characteristic_length_over_a_long_deck():
+    """l = 0.05 m under Bryngean's 48 m deck (960 l per segment: every term must be referenced
+    where it is largest, or exp(L/l) overflows); far from the ends the image is the deck shape
+    times 1 / (1 + (beta l)^4 / 4) = 1 - 2e-9."""
+    ms = mt.load_bridge("bryngean").modes(n_modes=2)
+    rp = rail_path(ms, 0.05)
+    x = np.array([3.0, 12.0, 24.0, 45.0])  # >= 60 l from the ends
+    got = rp.phi(x + rp.lead)
+    assert np.all(np.isfinite(got))
+    np.testing.assert_allclose(got, ms.phi(x), rtol=0, atol=1e-6 * np.abs(ms.phi(x)).max())
+
+
+def test_damping_and_mode_selection_on_the_rail_path():
+    ms = mt.load_bridge("erri-d214-10m").modes(n_modes=4)
+    rp = rail_path(ms, ELL)
+    rd = rp.with_damping(0.03)
+    np.testing.assert_array_equal(rd.damping_ratio, ms.with_damping(0.03).damping_ratio)
+    assert not np.array_equal(rd.damping_ratio, rp.damping_ratio)
+    np.testing.assert_array_equal(rd.phi([4.0, 7.0]), rp.phi([4.0, 7.0]))
+    mask = np.array([True, False, True, False])
+    sel = rp.select(mask)
+    x = np.array([1.0, rp.lead + 3.0, rp.lead + 5.0])
+    assert sel.n_modes == 2
+    np.testing.assert_allclose(sel.phi(x), rp.phi(x)[mask], rtol=0, atol=1e-15)
+    # at midspan only the symmetric modes count: the MF sweep selects them on the rail path
+    v, kw = 300 * KMH, dict(n_modes=4, rail_bending=True, points=[5.0])
+    sw = mt.sweep("erri-d214-10m", "regular:3,3,170", [v], ["MF"], **kw)
+    r = mt.simulate("erri-d214-10m", "regular:3,3,170", v, "MF", **kw)
+    assert sw.peak("MF") == pytest.approx(r.peak_acceleration.value, rel=1e-9)
+
+
+def test_fixed_step_bounded_by_the_rail_length():
+    """One mode: the frequency bound on the step in train position (0.42 m at 304 km/h) is
+    above l / 4, so the rail sets it (`RailPath.path_scale`)."""
+    tr = mt.Train("ICE2-3", mt.ice2().vehicles[:3])
+    with pytest.warns(AccuracyWarning):  # one mode is below the EN 1991-2 rule
+        r = mt.simulate("erri-d214-10m", tr, V_RES, "SIM", n_modes=1, rail_bending=True)
+    assert r.info.extra["dt"] * V_RES <= 0.25 * ELL * (1 + 1e-12)
+
+
+def test_approach_length_reaches_the_rails():
+    v = 300 * KMH
+    r = mt.simulate(
+        "erri-d214-10m", "regular:3,3,170", v, "MF", rail_bending=True, approach_length=2.0
+    )
+    assert r.t[0] == pytest.approx(-REACH * 2.0 / v)
+    r0 = mt.simulate("erri-d214-10m", "regular:3,3,170", v, "MF", rail_bending=True)
+    assert r.peak_displacement.value < r0.peak_displacement.value * (1 - 1e-2)
+
+
+@pytest.mark.parametrize("ell", [True, math.inf])
+def test_approach_length_checked_with_rail_bending(ell):
+    with pytest.raises(InvalidModelError, match="approach_length"):
+        mt.sweep("erri-d214-10m", "ICE2", [60.0], rail_bending=True, approach_length=ell)
+
+
+def test_no_rail_bending_key_on_a_moving_end_deck(capsys):
+    from modal_tbi.cli import main
+
+    assert main(["run", "ava", "ICE2", "--speed", "200", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert "approach_length_m" in doc["info"]  # the track line is in use ...
+    assert "rail_bending" not in doc["info"]  # ... but the rails do not bend
