@@ -21,7 +21,7 @@ Prints ONE JSON document on stdout (progress on stderr):
   converge to it (a massive wheel crossing a ramp of length ~l takes an impulse ~ m v delta / l).
 
 ``--tiny`` (CI variant, seconds): ``ava`` only, 21 speeds, l in (0, default), no fits, a short
-limit series.
+limit series with the power car alone.
 """
 
 from __future__ import annotations
@@ -110,7 +110,11 @@ def fits() -> list[dict]:
 
 
 def limit(tiny: bool) -> list[dict]:
-    tr = mt.Train("ICE2-3", mt.ice2().vehicles[:3])
+    tr = (
+        mt.Train("ICE2-1", mt.ice2().vehicles[:1])
+        if tiny
+        else mt.Train("ICE2-3", mt.ice2().vehicles[:3])
+    )
     v = 227.5 / KMH
     ells = (0.845, 0.0) if tiny else (1.6, 0.845, 0.4, 0.2, 0.1, 0.05, 0.02, 0.01, 0.0)
     rows = []
