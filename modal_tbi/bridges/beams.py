@@ -267,7 +267,7 @@ def mode_resources(bridge: Bridge, n: int) -> tuple[float, float]:
         return _SS_BYTES_PER_MODE * n, float(n)
     if hasattr(bridge, "fit_report"):  # a modal table: fitted once, at construction
         return 8.0 * n * bridge.x.size * 4, float(n)
-    if hasattr(bridge, "decks"):  # a series: every deck computes n modes
+    if hasattr(bridge, "decks") and not bridge.coupled:  # every deck computes n modes
         parts = [mode_resources(d, n) for d in bridge.decks]
         return sum(p[0] for p in parts), sum(p[1] for p in parts)
     n_grid = max(2001.0, 40.0 * n + 1.0)
@@ -319,8 +319,9 @@ def _cached_modes(
 
 def _en_cutoff(bridge, first: ModeSet) -> float:
     """max(30 Hz, 1.5 f1, f3) of the structure; a series of independent decks: the largest
-    of its decks' own cut-offs (each deck keeps the modes a single-span analysis gives it)."""
-    if hasattr(bridge, "decks"):
+    of its decks' own cut-offs (each deck keeps the modes a single-span analysis gives it;
+    decks coupled by springs are one structure)."""
+    if hasattr(bridge, "decks") and not bridge.coupled:
         return max(float(mode_cutoff_hz(d._modes(3).f)) for d in bridge.decks)
     return float(mode_cutoff_hz(first.f))
 

@@ -34,6 +34,8 @@ def catalogue_bridges() -> tuple[str, ...]:
 
 _TOP_KEYS = {"name", "type", "span_m", "EI_Nm2", "mass_kg_per_m", "damping_percent", "source"}
 _SUPPORT_KEYS = {"k_v_N_per_m", "k_phi_Nm_per_rad", "mass_kg", "mass_length_m"}
+#: the springs between adjacent deck ends of a series (`SpanSeries` coupling; default 0)
+_COUPLING_KEYS = ("coupling_k_v_N_per_m", "coupling_k_phi_Nm_per_rad")
 
 
 def _toml_number(table: dict, key: str, where: str, default: float | None = None) -> float:
@@ -55,7 +57,7 @@ def bridge_from_dict(data: dict, where: str = "bridge") -> Bridge:
     """Build a bridge from the documented TOML layout (already parsed to a dict)."""
     if data.get("type") == "modal-table":
         return modal_table_from_dict(data, where)
-    allowed = sorted(_TOP_KEYS | {"left", "right", "spans_m", "supports", "decks"})
+    allowed = sorted(_TOP_KEYS | {"left", "right", "spans_m", "supports", "decks", *_COUPLING_KEYS})
     unknown = sorted(set(data) - set(allowed), key=str)
     if unknown:
         hint = closest_name(str(unknown[0]), allowed)
@@ -182,10 +184,11 @@ def _continuous(data: dict, where: str, name: str, zeta: float) -> ContinuousBea
 def _series(data: dict, where: str, name: str) -> SpanSeries:
     """type = "series": decks = [...] of catalogue names or files (relative to this file), or
     [[decks]] tables in the single-span layout; no other bridge field."""
-    extra = set(data) - {"name", "type", "decks", "source"}
+    extra = set(data) - {"name", "type", "decks", "source", *_COUPLING_KEYS}
     if extra:
         raise DataFileError(
-            f'{where}: {sorted(extra)} are not for type = "series": each deck holds its data'
+            f'{where}: {sorted(extra)} are not for type = "series": each deck holds its data '
+            f"(the series only the springs between deck ends, {', '.join(_COUPLING_KEYS)})"
         )
     entries = data.get("decks")
     if not isinstance(entries, list) or not entries:
@@ -206,7 +209,13 @@ def _series(data: dict, where: str, name: str) -> SpanSeries:
         if not isinstance(deck, SimplySupportedBeam | SpringSupportedBeam):
             raise DataFileError(f"{at}: a deck must be a single span (simply or spring supported)")
         decks.append(deck)
-    return SpanSeries(tuple(decks), name=name, source=str(data.get("source", "")))
+    return SpanSeries(
+        tuple(decks),
+        name=name,
+        source=str(data.get("source", "")),
+        coupling_k_v=_toml_number(data, "coupling_k_v_N_per_m", where, 0.0),
+        coupling_k_phi=_toml_number(data, "coupling_k_phi_Nm_per_rad", where, 0.0),
+    )
 
 
 def bridge_from_toml(path: str | Path) -> Bridge:

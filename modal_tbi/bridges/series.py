@@ -9,16 +9,29 @@ modes see only the axles on it), and in an interaction model the vehicles carry 
 from deck to deck: a vehicle leaving a resonating span enters the next one excited, which a
 single-span analysis misses.  Adjacent deck ends are not coupled (no rail or ballast
 continuity): an idealisation, stated.
+
+Optionally (``coupling_k_v``, ``coupling_k_phi`` > 0) every pair of adjacent deck ends is
+joined by a vertical and a rotational spring standing for the continuous rails and ballast
+over the joint: also an idealisation (the springs' values are user inputs; the literature
+gives no general value).  The series is then one segment chain with spring joints
+(`modes.chain.Joint`: each deck end keeps its own bearing), whose exact modes span several
+decks; a mode's damping ratio is the decks' ratios weighted by the mode's kinetic energy on
+each deck (the decks' own damping, an assumption where they differ), and the EN 1991-2 mode
+rule applies to the coupled structure.  With simply supported decks (rigid bearings) only the
+rotational spring acts.  Static load effects (and so the design check) are not available for
+a coupled series.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from ..errors import bad_value
 from ..modes import ModeSet
+from ..modes.chain import BeamChain, Joint, modes_of_chain, segment_masses
 from .beams import ModalBridge, SimplySupportedBeam, SpringSupportedBeam
 
 
@@ -33,11 +46,16 @@ class SpanSeries(ModalBridge):
         span, stiffness, mass and damping.
     name : str
         Label used in outputs.
+    coupling_k_v, coupling_k_phi : float
+        Springs joining every pair of adjacent deck ends [N/m], [N m/rad] (module
+        docstring); 0 (default): independent decks.
     """
 
     decks: tuple[SimplySupportedBeam | SpringSupportedBeam, ...]
     name: str = ""
     source: str = field(default="", compare=False)
+    coupling_k_v: float = 0.0
+    coupling_k_phi: float = 0.0
 
     def __post_init__(self) -> None:
         try:
@@ -54,6 +72,20 @@ class SpanSeries(ModalBridge):
                     "each deck must be a SimplySupportedBeam or SpringSupportedBeam",
                 )
         object.__setattr__(self, "decks", decks)
+        for key in ("coupling_k_v", "coupling_k_phi"):
+            v = getattr(self, key)
+            try:
+                fv = float(v)
+            except (TypeError, ValueError):
+                fv = math.nan
+            if isinstance(v, bool) or not (math.isfinite(fv) and fv >= 0):
+                raise bad_value(key, v, "give a finite spring stiffness >= 0 (0: no coupling)")
+            object.__setattr__(self, key, fv)
+
+    @property
+    def coupled(self) -> bool:
+        """True when adjacent deck ends are joined by springs."""
+        return self.coupling_k_v > 0 or self.coupling_k_phi > 0
 
     @property
     def span(self) -> float:
@@ -79,11 +111,66 @@ class SpanSeries(ModalBridge):
         return replace(self, decks=tuple(d.with_damping(damping_ratio) for d in self.decks))
 
     def frequencies_below(self, fmax: float) -> int:
-        """Number of modes with f below fmax [Hz]: the sum over the decks."""
+        """Number of modes with f below fmax [Hz]: the sum over the decks (the coupled
+        chain's Wittrick–Williams count when coupled)."""
+        if self.coupled:
+            return self.chain().count(2 * math.pi * fmax)
         return int(sum(d.frequencies_below(fmax) for d in self.decks))
+
+    def chain(self) -> BeamChain:
+        """The decks as one segment chain with spring joints at the deck ends."""
+        parts = [_deck_chain(d) for d in self.decks]
+        nodes, mus, EIs, joints = [0.0], [], [], []
+        for i, (c, off) in enumerate(zip(parts, self.support_positions[:-1], strict=True)):
+            if i > 0:
+                prev = parts[i - 1]
+                joints.append(
+                    Joint(
+                        len(nodes) - 1,
+                        self.coupling_k_v,
+                        self.coupling_k_phi,
+                        (prev.node_support(prev.n_seg)[0], prev.node_support(prev.n_seg)[1]),
+                        (c.node_support(0)[0], c.node_support(0)[1]),
+                    )
+                )
+            nodes.extend(float(x) + off for x in c.nodes[1:])
+            mus.extend(c.mass_per_length)
+            EIs.extend(c.EIs)
+        first, last = parts[0], parts[-1]
+        for c in parts:
+            if c.node_support(0)[2] or c.node_support(c.n_seg)[2]:
+                raise bad_value(
+                    "decks",
+                    self.name or "SpanSeries",
+                    "a coupled series needs the decks' end masses spread (mass_length > 0)",
+                )
+        n_nodes = len(nodes)
+        ends = (first.node_support(0), last.node_support(last.n_seg))
+        return BeamChain(
+            nodes=tuple(nodes),
+            mass_per_length=tuple(mus),
+            EI=tuple(EIs),
+            k_v=(ends[0][0],) + (0.0,) * (n_nodes - 2) + (ends[1][0],),
+            k_phi=(ends[0][1],) + (0.0,) * (n_nodes - 2) + (ends[1][1],),
+            point_mass=(0.0,) * n_nodes,
+            joints=tuple(joints),
+        )
+
+    def _coupled_modes(self, n: int) -> ModeSet:
+        """The chain's modes, each damped by the decks' ratios weighted by its kinetic energy
+        on each deck."""
+        ms = modes_of_chain(self.chain(), n, 0.0, label=self.name)
+        per_seg = segment_masses(ms)  # (n_modes, n_seg)
+        zeta_seg = np.concatenate(
+            [np.full(_deck_chain(d).n_seg, d.damping_ratio) for d in self.decks]
+        )
+        zeta = (per_seg @ zeta_seg) / per_seg.sum(axis=1)
+        return ms.with_damping(zeta)
 
     def _modes(self, n: int) -> ModeSet:
         """The `n` lowest modes of the union (each deck's lowest `n` are enough)."""
+        if self.coupled:
+            return self._coupled_modes(n)
         sets = [d.modes(n_modes=n) for d in self.decks]
         offsets = self.support_positions[:-1]
         n_seg = [m.beta.shape[1] for m in sets]
@@ -121,3 +208,16 @@ class SpanSeries(ModalBridge):
             label=self.name,
             bending_stiffness=np.concatenate([m.bending_stiffness for m in sets]),
         )
+
+
+def _deck_chain(deck: SimplySupportedBeam | SpringSupportedBeam) -> BeamChain:
+    """A deck as a segment chain (a simply supported deck: one segment on rigid bearings)."""
+    if isinstance(deck, SpringSupportedBeam):
+        return deck.chain()
+    return BeamChain(
+        nodes=(0.0, deck.span),
+        mass_per_length=(deck.mass_per_length,),
+        EI=deck.EI,
+        k_v=(math.inf, math.inf),
+        k_phi=(0.0, 0.0),
+    )

@@ -281,6 +281,13 @@ def _section_forces(u, he, EI, right_end, inside, a):
 def _series_lines(bridge: SpanSeries, x: ArrayLike, xi: ArrayLike, lines):
     """Independent decks: a load acts only on the deck it stands on (a section at a shared
     deck end belongs to the deck on its left, a load there to the deck on its right)."""
+    if bridge.coupled:
+        raise bad_value(
+            "bridge",
+            bridge.name or "SpanSeries",
+            "static load effects of decks coupled by springs are not modelled: use the "
+            "uncoupled series (coupling 0) for moments, shears and static deflections",
+        )
     xs = np.atleast_1d(np.asarray(x, dtype=float))
     xl = np.atleast_1d(np.asarray(xi, dtype=float))
     ends = bridge.support_positions

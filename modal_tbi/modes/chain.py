@@ -48,6 +48,21 @@ FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
+class Joint:
+    """A cut in the chain at inner node `node`: the two beam ends there are joined by a
+    vertical spring `k_v` [N/m] between their displacements and a rotational spring `k_phi`
+    [N m/rad] between their rotations (finite), and each end has its own support to ground,
+    `left` and `right` = (k_v, k_phi) [N/m, N m/rad] (``math.inf``: rigid).  Lumped masses
+    at a joint are not supported: spread them over a short end segment."""
+
+    node: int
+    k_v: float
+    k_phi: float
+    left: tuple[float, float] = (0.0, 0.0)
+    right: tuple[float, float] = (0.0, 0.0)
+
+
+@dataclass(frozen=True)
 class BeamChain:
     """Segment-wise description of a beam for the mode solver (SI units).
 
@@ -65,6 +80,8 @@ class BeamChain:
         removed), 0 free.
     point_mass : tuple of float
         Lumped masses [kg]: two (the end nodes) or one per node.
+    joints : tuple of Joint
+        Inner nodes where the beam is cut and its two ends joined by springs.
     """
 
     nodes: tuple[float, ...]
@@ -73,6 +90,9 @@ class BeamChain:
     k_v: tuple[float, ...]
     k_phi: tuple[float, ...]
     point_mass: tuple[float, ...] = (0.0, 0.0)
+    #: cuts of the chain joined by springs (`Joint`); their nodes' k_v, k_phi and point_mass
+    #: entries are not used
+    joints: tuple[Joint, ...] = ()
 
     @property
     def n_seg(self) -> int:
@@ -107,16 +127,54 @@ class BeamChain:
         """(k_v, k_phi, mass) at node `i` (inner nodes of two-value tuples are free)."""
         return self._supports[i]
 
-    def free_dofs(self) -> NDArray[np.int_]:
-        """Indices of the unconstrained DOFs [w0, th0, w1, th1, ...]."""
-        fixed = []
+    @functools.cached_property
+    def _joint_at(self) -> dict[int, Joint]:
+        out = {}
+        for j in self.joints:
+            if not 0 < j.node < self.n_seg or j.node in out:
+                raise InvalidModelError(
+                    f"BeamChain: joint at node {j.node}: give each inner node (1..{self.n_seg - 1})"
+                    " at most once"
+                )
+            for name, v in (("k_v", j.k_v), ("k_phi", j.k_phi)):
+                if not (math.isfinite(v) and v >= 0):
+                    raise InvalidModelError(
+                        f"BeamChain: joint coupling {name}={v!r}: give a finite value >= 0"
+                    )
+            if self.node_support(j.node)[2] != 0:
+                raise InvalidModelError(
+                    f"BeamChain: a lumped mass at joint node {j.node}: spread it over a short "
+                    "end segment"
+                )
+            out[j.node] = j
+        return out
+
+    @functools.cached_property
+    def _dofs(self) -> tuple[tuple[tuple[int, tuple[float, float, float]], ...], ...]:
+        """Per node, its DOF pairs [w, theta] as (first index, (k_v, k_phi, mass) to ground):
+        one pair at an ordinary node, the left end's and the right end's at a joint."""
+        out, p = [], 0
         for i in range(self.n_seg + 1):
-            kv, kp, _ = self.node_support(i)
-            if math.isinf(kv):
-                fixed.append(2 * i)
-            if math.isinf(kp):
-                fixed.append(2 * i + 1)
-        return np.array([i for i in range(2 * (self.n_seg + 1)) if i not in fixed], dtype=int)
+            j = self._joint_at.get(i)
+            if j is None:
+                out.append(((p, self.node_support(i)),))
+                p += 2
+            else:
+                out.append(((p, (*j.left, 0.0)), (p + 2, (*j.right, 0.0))))
+                p += 4
+        return tuple(out)
+
+    def free_dofs(self) -> NDArray[np.int_]:
+        """Indices of the unconstrained DOFs [w0, th0, w1, th1, ...] (two pairs at a joint)."""
+        fixed, n_dof = [], 0
+        for pairs in self._dofs:
+            for p, (kv, kp, _) in pairs:
+                if math.isinf(kv):
+                    fixed.append(p)
+                if math.isinf(kp):
+                    fixed.append(p + 1)
+                n_dof = p + 2
+        return np.array([i for i in range(n_dof) if i not in fixed], dtype=int)
 
     def betas(self, omega: float) -> FloatArray:
         mu = np.asarray(self.mass_per_length)
@@ -124,19 +182,27 @@ class BeamChain:
 
     def assembled(self, omega: float) -> FloatArray:
         """Reduced dynamic stiffness matrix K(omega) on the free DOFs."""
-        n_dof = 2 * (self.n_seg + 1)
+        dofs = self._dofs
+        n_dof = dofs[-1][-1][0] + 2
         K = np.zeros((n_dof, n_dof))
         lengths, EIs = self.lengths, self.EIs
         for s, (b, ell) in enumerate(zip(self.betas(omega), lengths, strict=True)):
-            K[2 * s : 2 * s + 4, 2 * s : 2 * s + 4] += _seg.dynamic_stiffness(b, ell, EIs[s])
-        for i in range(self.n_seg + 1):
-            kv, kp, m = self.node_support(i)
-            kv = 0.0 if math.isinf(kv) else kv
-            kp = 0.0 if math.isinf(kp) else kp
-            if kv or kp or m:
-                K[2 * i : 2 * i + 2, 2 * i : 2 * i + 2] += _seg.point_dynamic_stiffness(
-                    kv, kp, m, omega
-                )
+            a, c = dofs[s][-1][0], dofs[s + 1][0][0]  # right end of node s, left of s + 1
+            ii = np.array([a, a + 1, c, c + 1])
+            K[np.ix_(ii, ii)] += _seg.dynamic_stiffness(b, ell, EIs[s])
+        for pairs in dofs:
+            for p, (kv, kp, m) in pairs:
+                kv = 0.0 if math.isinf(kv) else kv
+                kp = 0.0 if math.isinf(kp) else kp
+                if kv or kp or m:
+                    K[p : p + 2, p : p + 2] += _seg.point_dynamic_stiffness(kv, kp, m, omega)
+        for j in self.joints:  # the coupling springs between the two ends
+            (pl, _), (pr, _) = dofs[j.node]
+            for d, k in ((0, j.k_v), (1, j.k_phi)):
+                K[pl + d, pl + d] += k
+                K[pr + d, pr + d] += k
+                K[pl + d, pr + d] -= k
+                K[pr + d, pl + d] -= k
         free = self.free_dofs()
         return K[np.ix_(free, free)]
 
@@ -203,7 +269,12 @@ class BeamChain:
                 G[row, cols] = (-sgn * EI * b**2 * Nm[2] + kp * b * Nm[1]) / (EI * b**2 + kp * b)
             row += 1
         for sg in range(n - 1):
-            row = _inner_node_rows(G, row, sg, betas, EIs, N0, N1, self.node_support(sg + 1), omega)
+            joint = self._joint_at.get(sg + 1)
+            if joint is not None:
+                row = _joint_rows(G, row, sg, betas, EIs, N0, N1, joint)
+            else:
+                support = self.node_support(sg + 1)
+                row = _inner_node_rows(G, row, sg, betas, EIs, N0, N1, support, omega)
         return G
 
     def count(self, omega: float) -> int:
@@ -247,6 +318,36 @@ def _inner_node_rows(G, row, sg, betas, EIs, N0, N1, support, omega) -> int:
         G[row + 1, left] = ((E1 / Eref) * L1[j] + sgn * c * L1[k]) / scale
         G[row + 1, right] = -(E2 / Eref) * R0[j] / scale
         row += 2
+    return row
+
+
+def _joint_rows(G, row, sg, betas, EIs, N0, N1, joint: Joint) -> int:
+    """The four rows of a joint between segments `sg` and `sg` + 1: each end's shear and
+    moment in equilibrium with its support and the coupling springs (the end conditions of
+    `BeamChain.global_matrix` with the spring force k (w_other - w) as the load), or w = 0
+    (w1 = 0) where that end's support is rigid; returns the next row."""
+    b1, b2 = betas[sg], betas[sg + 1]
+    E1, E2 = EIs[sg], EIs[sg + 1]
+    bm = max(b1, b2)
+    left, right = slice(4 * sg, 4 * sg + 4), slice(4 * sg + 4, 4 * sg + 8)
+    NL, NR = N1[sg], N0[sg + 1]  # w_k / b^k at the two ends
+    ends = ((left, right, NL, NR, b1, b2, E1, joint.left, -1.0),
+            (right, left, NR, NL, b2, b1, E2, joint.right, 1.0))  # fmt: skip
+    for own, other, N, No, b, bo, E, (kv, kp), sgn in ends:
+        if math.isinf(kv):
+            G[row, own] = N[0]
+        else:  # sgn EI w3 + (k_v + k_c) w - k_c w_other = 0
+            scale = E * b**3 + kv + joint.k_v
+            G[row, own] = (sgn * E * b**3 * N[3] + (kv + joint.k_v) * N[0]) / scale
+            G[row, other] = -joint.k_v * No[0] / scale
+        row += 1
+        if math.isinf(kp):
+            G[row, own] = N[1]
+        else:  # -sgn EI w2 + (k_phi + k_c) w1 - k_c w1_other = 0
+            scale = E * b**2 + (kp + joint.k_phi) * bm
+            G[row, own] = (-sgn * E * b**2 * N[2] + (kp + joint.k_phi) * b * N[1]) / scale
+            G[row, other] = -joint.k_phi * bo * No[1] / scale
+        row += 1
     return row
 
 
@@ -636,15 +737,21 @@ def _normalise(ms: ModeSet) -> ModeSet:
     return replace(ms2, modal_mass=modal_masses(ms2))
 
 
-def modal_masses(ms: ModeSet) -> FloatArray:
-    """Closed-form modal masses: sum_s mu_s c^T G_s c + point masses (Gram matrix of the basis)."""
+def segment_masses(ms: ModeSet) -> FloatArray:
+    """Each segment's share of the modal masses, mu_s c^T G_s c: (n_modes, n_seg) [kg]."""
     lengths = np.diff(ms.nodes)
-    out = np.zeros(ms.n_modes)
+    out = np.zeros((ms.n_modes, lengths.size))
     for n in range(ms.n_modes):
         for s, ell in enumerate(lengths):
             G = _seg.gram_matrix(ms.beta[n, s], ell)
             c = ms.coeffs[n, s]
-            out[n] += ms.mass_per_length[s] * float(c @ G @ c)
+            out[n, s] = ms.mass_per_length[s] * float(c @ G @ c)
+    return out
+
+
+def modal_masses(ms: ModeSet) -> FloatArray:
+    """Closed-form modal masses: sum_s mu_s c^T G_s c + point masses (Gram matrix of the basis)."""
+    out = segment_masses(ms).sum(axis=1)
     for x, m in ms.point_masses:
         out += m * ms.phi([x])[:, 0] ** 2
     return out
