@@ -319,11 +319,15 @@ def _cached_modes(
 
 def _en_cutoff(bridge, first: ModeSet) -> float:
     """max(30 Hz, 1.5 f1, f3) of the structure; a series of independent decks: the largest
-    of its decks' own cut-offs (each deck keeps the modes a single-span analysis gives it;
-    decks coupled by springs are one structure)."""
-    if hasattr(bridge, "decks") and not bridge.coupled:
-        return max(float(mode_cutoff_hz(d._modes(3).f)) for d in bridge.decks)
-    return float(mode_cutoff_hz(first.f))
+    of its decks' own cut-offs (each deck keeps the modes a single-span analysis gives it);
+    decks coupled by springs: the larger of that and the coupled structure's own, so that a
+    weak coupling keeps the modes of the independent decks (the rule on the structure alone
+    would drop a short deck's second band, whose f3 lies far above the coupled f3)."""
+    own = float(mode_cutoff_hz(first.f))
+    if hasattr(bridge, "decks"):
+        decks = max(float(mode_cutoff_hz(d._modes(3).f)) for d in bridge.decks)
+        return max(decks, own) if bridge.coupled else decks
+    return own
 
 
 def en_mode_rule(bridge: Bridge) -> tuple[int, float]:

@@ -154,6 +154,13 @@ def test_vanishing_coupling_gives_independent_decks():
     assert weak is not free and mt.SpanSeries((ERRI, SPRUNG), coupling_k_phi=1e-6).coupled
     np.testing.assert_allclose(weak.f, free.f, rtol=1e-9)
     np.testing.assert_allclose(weak.damping_ratio, free.damping_ratio, rtol=1e-6)
+    # the EN 1991-2 rule keeps every deck's own modes (the coupled structure's f3 alone would
+    # cut the ERRI decks' second band at 30 Hz)
+    three = (ERRI,) * 3
+    en_free = mt.SpanSeries(three).modes()
+    en_weak = mt.SpanSeries(three, coupling_k_phi=1e-6).modes()
+    assert en_weak.n_modes == en_free.n_modes == 9
+    np.testing.assert_allclose(en_weak.f, en_free.f, rtol=1e-9)
 
 
 def test_stiff_rotational_coupling_gives_the_continuous_beam():
