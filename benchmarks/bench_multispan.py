@@ -19,8 +19,10 @@ each case, in this process (the sweeps' own worker threads, 2 cores here), compi
   mode per span below 60 Hz (n = 1, 3, 10, 30: 1, 3, 10, 30 modes; output at the first
   midspan), ``t_s`` and ``t_per_mode_s``; and the same 30-span beam with 1, 3, 10, 30 modes
   (``n_modes``: the structure, hence the event count, fixed);
-* ``series_and_table``: HSLM-A at 281 speeds on the catalogue series ``series-3x10m`` and on
-  the FE-imported ``ava-fe`` against its closed-form twin ``ava`` (same EN modes).
+* ``series_and_table``: HSLM-A at 281 speeds on the catalogue series ``series-3x10m``, on
+  the same three decks coupled by rotational springs of 1e8 N m/rad at their ends (one
+  chain with spring joints) and on the FE-imported ``ava-fe`` against its closed-form twin
+  ``ava`` (same EN modes).
 
 ``--tiny`` (CI variant, seconds): 21 speeds, HSLM-A1 and A7, n = 1, 3 spans, 1 round.
 """
@@ -121,6 +123,9 @@ def main() -> None:
         case(f"{b}", lambda b=b: _sweep(b, hslm, v281), rounds)
         for b in ("series-3x10m", "ava-fe", "ava")
     ]
+    erri = mt.load_bridge("erri-d214-10m")
+    coupled = mt.SpanSeries((erri,) * 3, coupling_k_phi=1e8, name="series-3x10m-coupled-1e8")
+    doc["series_and_table"].append(case(coupled.name, lambda: _sweep(coupled, hslm, v281), rounds))
     emit(doc, a.out)
 
 
