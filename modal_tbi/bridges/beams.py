@@ -322,7 +322,10 @@ def _en_cutoff(bridge, first: ModeSet) -> float:
     of its decks' own cut-offs (each deck keeps the modes a single-span analysis gives it);
     decks coupled by springs: the larger of that and the coupled structure's own, so that a
     weak coupling keeps the modes of the independent decks (the rule on the structure alone
-    would drop a short deck's second band, whose f3 lies far above the coupled f3)."""
+    would drop a short deck's second band, whose f3 lies far above the coupled f3).  The
+    structure's own cut-off has not been found to exceed the decks' (by the min-max theorem
+    the coupled f3 stays below the largest deck f3 on rigid bearings; a scan of 80 random
+    series never had it higher): the max is a safeguard."""
     own = float(mode_cutoff_hz(first.f))
     if hasattr(bridge, "decks"):
         decks = max(float(mode_cutoff_hz(d._modes(3).f)) for d in bridge.decks)

@@ -19,6 +19,7 @@ References and tolerances:
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -26,7 +27,9 @@ import pytest
 from scipy.linalg import eigh
 
 import modal_tbi as mt
+from modal_tbi.bridges.beams import _CHAIN_BYTES_PER_POINT_SEGMENT, mode_resources
 from modal_tbi.errors import DataFileError, InvalidModelError
+from modal_tbi.modes.chain import BeamChain, Joint
 
 ERRI = mt.load_bridge("erri-d214-10m")
 
@@ -225,3 +228,132 @@ def test_bad_coupling(bad):
     with pytest.raises(InvalidModelError, match="coupling_k_phi") as e:
         mt.SpanSeries((ERRI, ERRI), coupling_k_phi=bad)
     assert "\n" not in str(e.value)
+
+
+UNLIKE = mt.SimplySupportedBeam(12.0, 2.0 * ERRI.EI, 1.5 * ERRI.mass_per_length, 0.02)
+UNLIKE_SPRUNG = mt.SpringSupportedBeam(
+    span=8.0,
+    EI=0.5 * ERRI.EI,
+    mass_per_length=0.7 * ERRI.mass_per_length,
+    damping_ratio=0.01,
+    left=mt.Support(k_v=1e9, k_phi=1e8),
+    right=mt.Support(k_v=4e9, k_phi=7e8),
+)
+
+
+@pytest.mark.parametrize(
+    "decks, k_v, k_phi",
+    [((ERRI, UNLIKE, ERRI), 0.0, 1e9), ((SPRUNG, UNLIKE_SPRUNG), 1e9, 3e8)],
+    ids=["ss-unlike", "sprung-unlike"],
+)
+def test_unlike_decks_against_a_hermite_finite_element_model(decks, k_v, k_phi):
+    """Decks of different EI and mass: the two ends of a joint have different wavenumbers.
+    The shapes are checked too: on rigid bearings a wrong wavenumber in the coupling rescales
+    one deck's part of a mode but leaves the frequencies unchanged."""
+    s = mt.SpanSeries(decks, coupling_k_v=k_v, coupling_k_phi=k_phi)
+    ms = s.modes(n_modes=8)
+    f_fe, w_fe = _fe_series(decks, k_v, k_phi)
+    np.testing.assert_allclose(ms.f, f_fe[:8], rtol=1e-6)
+    phi = ms.phi(_quarter_points(decks))
+    for n in range(8):
+        a, b = phi[n], w_fe[:, n]
+        assert (a @ b) ** 2 / ((a @ a) * (b @ b)) > 0.9999, n
+
+
+def _two_span_chain(joints, point_mass=(0.0, 0.0, 0.0)):
+    return BeamChain(
+        nodes=(0.0, 10.0, 20.0),
+        mass_per_length=(ERRI.mass_per_length,) * 2,
+        EI=ERRI.EI,
+        k_v=(math.inf, 0.0, math.inf),
+        k_phi=(0.0, 0.0, 0.0),
+        point_mass=point_mass,
+        joints=joints,
+    )
+
+
+_RIGID = (math.inf, 0.0)
+
+
+@pytest.mark.parametrize(
+    "joints, point_mass",
+    [
+        ((Joint(1, math.inf, 0.0, _RIGID, _RIGID),), (0.0, 0.0, 0.0)),
+        ((Joint(1, 0.0, math.inf, _RIGID, _RIGID),), (0.0, 0.0, 0.0)),
+        ((Joint(1, 0.0, -1.0, _RIGID, _RIGID),), (0.0, 0.0, 0.0)),
+        ((Joint(1, 0.0, 1e9, _RIGID, _RIGID),) * 2, (0.0, 0.0, 0.0)),
+        ((Joint(1, 0.0, 1e9, _RIGID, _RIGID),), (0.0, 5e3, 0.0)),
+        ((Joint(2, 0.0, 1e9, _RIGID, _RIGID),), (0.0, 0.0, 0.0)),
+    ],
+    ids=["k_v-inf", "k_phi-inf", "negative", "twice", "mass", "end-node"],
+)
+def test_bad_joints_are_refused(joints, point_mass):
+    chain = _two_span_chain(joints, point_mass)
+    with pytest.raises(InvalidModelError, match="joint"):
+        chain.free_dofs()
+
+
+def test_frequencies_below_counts_the_coupled_modes():
+    s = mt.SpanSeries((ERRI,) * 3, coupling_k_phi=1e12)  # nearly the continuous beam
+    f = s.modes(n_modes=6).f
+    for fmax in (0.5 * (f[0] + f[1]), 0.5 * (f[1] + f[2]), 0.5 * (f[3] + f[4])):
+        assert s.frequencies_below(fmax) == int(np.sum(f < fmax))
+    assert s.modes(fmax=0.5 * (f[0] + f[1])).n_modes == 1
+
+
+MASSY = mt.SpringSupportedBeam(
+    span=12.0,
+    EI=ERRI.EI,
+    mass_per_length=ERRI.mass_per_length,
+    damping_ratio=0.03,
+    left=mt.Support(k_v=2e9, k_phi=5e8, mass=2e4, mass_length=0.5),
+    right=mt.Support(k_v=3e9, k_phi=2e8, mass=3e4, mass_length=0.5),
+)
+
+
+def test_vanishing_coupling_of_multi_segment_decks():
+    """Decks with spread end masses are several segments each in the chain (unlike spans:
+    no repeated frequencies, which a weak coupling would mix)."""
+    decks = (MASSY, ERRI, dataclasses.replace(MASSY, span=14.0, damping_ratio=0.02))
+    free = mt.SpanSeries(decks).modes(n_modes=8)
+    weak = mt.SpanSeries(decks, coupling_k_v=1e-6, coupling_k_phi=1e-6).modes(n_modes=8)
+    np.testing.assert_allclose(weak.f, free.f, rtol=1e-9)
+    np.testing.assert_allclose(weak.damping_ratio, free.damping_ratio, rtol=1e-6)
+
+
+def test_lumped_end_masses_are_refused_when_coupled():
+    lumped = mt.SpringSupportedBeam(
+        span=12.0,
+        EI=ERRI.EI,
+        mass_per_length=ERRI.mass_per_length,
+        damping_ratio=0.02,
+        left=mt.Support(k_v=2e9, k_phi=5e8, mass=2e4),
+        right=mt.Support(k_v=3e9, k_phi=2e8),
+    )
+    with pytest.raises(InvalidModelError, match="mass_length"):
+        mt.SpanSeries((ERRI, lumped), coupling_k_phi=1e9).modes(n_modes=4)
+
+
+def test_mode_resources_of_a_coupled_series_are_the_chain_s():
+    s = mt.SpanSeries((ERRI,) * 3, coupling_k_phi=1e9)
+    n = 40
+    n_grid = max(2001.0, 40.0 * n + 1.0)
+    mem, ev = mode_resources(s, n)
+    assert ev == n * n_grid
+    assert mem == pytest.approx(_CHAIN_BYTES_PER_POINT_SEGMENT * s.chain().n_seg * n * n_grid)
+
+
+def test_vertical_coupling_from_toml(tmp_path):
+    p = tmp_path / "coupled.toml"
+    p.write_text(
+        'name = "coupled"\ntype = "series"\ndecks = ["erri-d214-10m", "erri-d214-10m"]\n'
+        "coupling_k_v_N_per_m = 2e9\n"
+    )
+    b = mt.load_bridge(p)
+    assert b.coupled and b.coupling_k_v == 2e9 and b.coupling_k_phi == 0.0
+
+
+def test_static_load_effects_refused_for_a_vertical_coupling_alone():
+    s = mt.SpanSeries((SPRUNG, SPRUNG), coupling_k_v=1e9)
+    with pytest.raises(InvalidModelError, match="coupled"):
+        mt.analysis.load_effects(s, "ICE2", np.array([250.0 / 3.6]))
