@@ -113,6 +113,13 @@ def check_steps(steps_per_period: float) -> None:
         )
 
 
+def check_rail_bending(rail_bending: object) -> bool:
+    """``rail_bending``: True (the wheels on the bending rails, `modes.rail`) or False."""
+    if not isinstance(rail_bending, bool | np.bool_):
+        raise bad_value("rail_bending", rail_bending, "use True (rails bend) or False")
+    return bool(rail_bending)
+
+
 def check_method(method: str) -> str:
     """``"fixed-step"`` or ``"ivp"``."""
     if method not in TBI_METHODS:
@@ -177,8 +184,7 @@ def setup(
 ) -> Setup:
     """Load the bridge, compute its modes and the output points (see `simulate`)."""
     mode = check_deck_max(deck_max)
-    if not isinstance(rail_bending, bool | np.bool_):
-        raise bad_value("rail_bending", rail_bending, "use True (rails bend) or False")
+    check_rail_bending(rail_bending)
     br = load_bridge(bridge)
     ms = br.modes(n_modes=n_modes, fmax=fmax, limits=limits)
     za = fraction("zeta_add", zeta_add, "0.005 for 0.5 %", "0.005 = 0.5 %")
@@ -220,12 +226,25 @@ def run_info(s: Setup, zeta_add: float, **extra) -> RunInfo:
         damping_ratio=tuple(float(z) for z in s.zeta),
         zeta_add=float(zeta_add),
         version=__version__,
-        extra=extra if s.track is None else {**_track_info(s), **extra},
+        extra={**_track_info(s), **_coupling_info(s), **extra},
     )
 
 
+def _coupling_info(s: Setup) -> dict:
+    """The springs between the deck ends of a coupled series (none otherwise)."""
+    if not getattr(s.bridge, "coupled", False):
+        return {}
+    b = s.bridge
+    return {
+        "series_coupling": {"k_v_N_per_m": b.coupling_k_v, "k_phi_Nm_per_rad": b.coupling_k_phi}
+    }
+
+
 def _track_info(s: Setup) -> dict:
-    """The info keys of the wheels' line: the approach length, and the rail bending."""
+    """The info keys of the wheels' line: the approach length, and the rail bending (none
+    when the solvers run on the deck modes)."""
+    if s.track is None:
+        return {}
     info: dict = {"approach_length_m": s.approach_length}
     if s.rail_bending:
         info["rail_bending"] = True

@@ -107,7 +107,8 @@ def simulate(
         Resource limits (see `sweep`).
     approach_length : float
         The track approach onto a deck whose ends move, as in `sweep` (0: the wheel path jumps
-        onto the deck).  With an approach the history starts with the first axle on it, at
+        onto the deck; with `rail_bending` the rails' characteristic length, > 0).  With an
+        approach the history starts with the first axle on it, at
         t = -(approach length) / speed < 0 (t = 0: the first axle reaches the deck).
     rail_bending : bool
         The wheels on the bending rails, as in `sweep` (the history then starts with the first

@@ -118,6 +118,7 @@ def sweep(
         on an elastic foundation hinged to the deck end; `modal_tbi.modes.approach`); default
         0.845 m (two 60E1 rails on 100 MN/m^2, the modulus an assumption); 0: the wheel path
         jumps onto the deck (no approach).  Decks whose ends do not move are unaffected.
+        With `rail_bending` it is the rails' characteristic length on every deck (> 0).
     rail_bending : bool
         Run the wheels (and the moving forces) on the rails instead of the deck: the rails
         bend as a beam of characteristic length `approach_length` on an elastic layer over

@@ -312,6 +312,8 @@ def _cached_modes(
                 "raise the cut-off or give n_modes",
             )
     n = bridge.frequencies_below(cutoff * (1 + 1e-12))
+    if fmax is None:
+        n = max(n, _decks_en_count(bridge))
     if n > 3:
         _check_mode_count(bridge, "fmax", cutoff, n, limits)
     return first.subset(n) if n <= 3 else bridge._modes(n)
@@ -323,21 +325,33 @@ def _en_cutoff(bridge, first: ModeSet) -> float:
     decks coupled by springs: the larger of that and the coupled structure's own, so that a
     weak coupling keeps the modes of the independent decks (the rule on the structure alone
     would drop a short deck's second band, whose f3 lies far above the coupled f3).  The
-    structure's own cut-off has not been found to exceed the decks' (by the min-max theorem
-    the coupled f3 stays below the largest deck f3 on rigid bearings; a scan of 80 random
+    structure's own cut-off has not been found to exceed the decks' (a scan of 80 random
     series never had it higher): the max is a safeguard."""
     own = float(mode_cutoff_hz(first.f))
-    if hasattr(bridge, "decks"):
+    if hasattr(bridge, "decks"):  # (a coupled series: see also `_decks_en_count`)
         decks = max(float(mode_cutoff_hz(d._modes(3).f)) for d in bridge.decks)
         return max(decks, own) if bridge.coupled else decks
     return own
+
+
+def _decks_en_count(bridge) -> int:
+    """A coupled series: the number of modes the EN rule gives its decks together (each at its
+    own cut-off); 0 for any other bridge.  The coupling raises the frequencies of a band
+    whose lowest member sits at a deck's f3 = cut-off, so a count at the cut-off alone would
+    drop the band's raised members: the coupled series keeps as many modes as its decks."""
+    if not getattr(bridge, "coupled", False):
+        return 0
+    return sum(
+        d.frequencies_below(float(mode_cutoff_hz(d._modes(3).f)) * (1 + 1e-12))
+        for d in bridge.decks
+    )
 
 
 def en_mode_rule(bridge: Bridge) -> tuple[int, float]:
     """(number of modes, cut-off [Hz]) of the EN 1991-2 rule max(30 Hz, 1.5 f1, f3)."""
     first = _cached_modes(bridge, 3, None)
     cutoff = _en_cutoff(bridge, first)
-    return bridge.frequencies_below(cutoff * (1 + 1e-12)), cutoff
+    return max(bridge.frequencies_below(cutoff * (1 + 1e-12)), _decks_en_count(bridge)), cutoff
 
 
 #: single force of the static-deflection plausibility check [N] and the deflection bound

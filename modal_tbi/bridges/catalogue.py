@@ -213,9 +213,17 @@ def _series(data: dict, where: str, name: str) -> SpanSeries:
         tuple(decks),
         name=name,
         source=str(data.get("source", "")),
-        coupling_k_v=_toml_number(data, "coupling_k_v_N_per_m", where, 0.0),
-        coupling_k_phi=_toml_number(data, "coupling_k_phi_Nm_per_rad", where, 0.0),
+        coupling_k_v=_coupling(data, "coupling_k_v_N_per_m", where),
+        coupling_k_phi=_coupling(data, "coupling_k_phi_Nm_per_rad", where),
     )
+
+
+def _coupling(data: dict, key: str, where: str) -> float:
+    """A series' deck-end spring from its file: a finite number >= 0 (default 0)."""
+    v = _toml_number(data, key, where, 0.0)
+    if not (math.isfinite(v) and v >= 0):
+        raise DataFileError(f"{where}: field {key!r} = {v}: give a finite stiffness >= 0")
+    return v
 
 
 def bridge_from_toml(path: str | Path) -> Bridge:

@@ -81,6 +81,21 @@ class SpanSeries(ModalBridge):
             if isinstance(v, bool) or not (math.isfinite(fv) and fv >= 0):
                 raise bad_value(key, v, "give a finite spring stiffness >= 0 (0: no coupling)")
             object.__setattr__(self, key, fv)
+        if self.coupled:
+            self._check_joint_masses()
+
+    def _check_joint_masses(self) -> None:
+        """A lumped end mass at a coupled joint has no place in the chain: refuse it."""
+        for i, d in enumerate(self.decks):
+            for side, at_joint in (("left", i > 0), ("right", i < len(self.decks) - 1)):
+                sup = getattr(d, side, None)
+                if at_joint and sup is not None and sup.mass > 0 and sup.mass_length == 0:
+                    raise bad_value(
+                        f"decks[{i}].{side}.mass",
+                        f"{sup.mass:g} kg",
+                        f"with a coupling an end mass at a joint must be spread: give "
+                        f"{side}.mass_length > 0 (e.g. 0.1 m)",
+                    )
 
     @property
     def coupled(self) -> bool:
@@ -137,22 +152,15 @@ class SpanSeries(ModalBridge):
             mus.extend(c.mass_per_length)
             EIs.extend(c.EIs)
         first, last = parts[0], parts[-1]
-        for c in parts:
-            if c.node_support(0)[2] or c.node_support(c.n_seg)[2]:
-                raise bad_value(
-                    "decks",
-                    self.name or "SpanSeries",
-                    "a coupled series needs the decks' end masses spread (mass_length > 0)",
-                )
-        n_nodes = len(nodes)
+        inner = len(nodes) - 2
         ends = (first.node_support(0), last.node_support(last.n_seg))
         return BeamChain(
             nodes=tuple(nodes),
             mass_per_length=tuple(mus),
             EI=tuple(EIs),
-            k_v=(ends[0][0],) + (0.0,) * (n_nodes - 2) + (ends[1][0],),
-            k_phi=(ends[0][1],) + (0.0,) * (n_nodes - 2) + (ends[1][1],),
-            point_mass=(0.0,) * n_nodes,
+            k_v=(ends[0][0],) + (0.0,) * inner + (ends[1][0],),
+            k_phi=(ends[0][1],) + (0.0,) * inner + (ends[1][1],),
+            point_mass=(ends[0][2],) + (0.0,) * inner + (ends[1][2],),
             joints=tuple(joints),
         )
 

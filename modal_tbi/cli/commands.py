@@ -673,6 +673,7 @@ def _cmd_monte_carlo(a) -> int:
         steps_per_period=a.steps_per_period,
         contact_stiffness=a.contact_stiffness,
         rail_bending=a.rail_bending,
+        approach_length=a.approach_length,
         fractile=a.fractile,
         confidence=a.confidence,
         maintenance=a.maintenance,

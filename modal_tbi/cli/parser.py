@@ -114,7 +114,8 @@ def _approach_arg(p: argparse.ArgumentParser) -> None:
         help="decks whose ends move (portal frames, spring supports): characteristic length of "
         "the track approach carrying the wheels onto the deck [m] (rails on an elastic "
         "foundation; default %(default).3f m from two 60E1 rails on an assumed 100 MN/m^2); "
-        "0: the wheel path jumps onto the deck",
+        "0: the wheel path jumps onto the deck; with --rail-bending the rails' length on "
+        "every deck (> 0)",
     )
 
 
@@ -250,6 +251,7 @@ def _monte_carlo_command(sub) -> None:
     )
     p.add_argument("--n-waves", type=_positive_int, default=1000, help="cosines per profile")
     _profile_args(p, profile=False)
+    _approach_arg(p)
     p.add_argument(
         "--contact-stiffness",
         type=float,

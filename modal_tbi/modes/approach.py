@@ -104,26 +104,32 @@ def moving_ends(ms: ModeShapes) -> bool:
 
 
 @dataclass(frozen=True, eq=False)
-class TrackLine:
-    """Mode shapes continued over the two track approaches (`ModeShapes` on the track line).
+class LineModes:
+    """The deck's modes carried onto the wheels' line, which reaches `reach` x `length` beyond
+    each deck end: what the track line (`TrackLine`) and the rail path (`modes.rail.RailPath`)
+    share.  Frequencies, modal masses and damping are the deck's; a subclass gives the shapes
+    (`_eval`, `exp_terms`) and its `reach`.
 
     Coordinates: ``xi = x + lead`` with x the deck coordinate; the deck is
     ``lead <= xi <= lead + deck.span``.
     """
 
     deck: ModeShapes
-    length: float  # characteristic length l of the approach [m]
+    length: float  # characteristic length l [m]
+
+    #: the line reaches this multiple of `length` beyond each deck end
+    reach = REACH
 
     @property
     def path_scale(self) -> float:
-        """The length over which the wheel path bends on the approach [m] (l): the fixed-step
-        solver keeps its step in train position below a quarter of it."""
+        """The length over which the wheel path bends [m] (l): the fixed-step solver keeps
+        its step in train position below a quarter of it."""
         return self.length
 
     @property
     def lead(self) -> float:
-        """Length of each approach [m] (REACH l)."""
-        return REACH * self.length
+        """Length of the line ahead of the deck [m] (reach x l)."""
+        return self.reach * self.length
 
     # --- the ModeShapes protocol ------------------------------------------------------------
     @property
@@ -139,11 +145,6 @@ class TrackLine:
         return self.deck.damping_ratio
 
     @property
-    def nodes(self) -> FloatArray:
-        X, L = self.lead, self.deck.span
-        return np.concatenate([[0.0], np.asarray(self.deck.nodes, float) + X, [L + 2 * X]])
-
-    @property
     def n_modes(self) -> int:
         return self.deck.n_modes
 
@@ -154,6 +155,47 @@ class TrackLine:
     @property
     def span(self) -> float:
         return self.deck.span + 2 * self.lead
+
+    def _eval(self, x: ArrayLike, order: int) -> FloatArray:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def phi(self, x: ArrayLike) -> FloatArray:
+        return self._eval(x, 0)
+
+    def dphi(self, x: ArrayLike) -> FloatArray:
+        return self._eval(x, 1)
+
+    def d2phi(self, x: ArrayLike) -> FloatArray:
+        return self._eval(x, 2)
+
+    def EI(self, x: ArrayLike) -> FloatArray:
+        """Bending stiffness of the deck at line positions (0 off the deck)."""
+        xi = np.atleast_1d(np.asarray(x, dtype=float))
+        on = (xi >= self.lead) & (xi <= self.lead + self.deck.span)
+        out = np.zeros(xi.shape)
+        if np.any(on):
+            out[on] = self.deck.EI(xi[on] - self.lead)
+        return out
+
+    def subset(self, n: int):
+        return replace(self, deck=self.deck.subset(n))
+
+    def select(self, mask: ArrayLike):
+        return replace(self, deck=self.deck.select(mask))  # type: ignore[attr-defined]
+
+    def with_damping(self, damping_ratio: ArrayLike):
+        return replace(self, deck=self.deck.with_damping(damping_ratio))
+
+
+@dataclass(frozen=True, eq=False)
+class TrackLine(LineModes):
+    """Mode shapes continued over the two track approaches (`ModeShapes` on the track line;
+    `length` is the approach's characteristic length l)."""
+
+    @property
+    def nodes(self) -> FloatArray:
+        X, L = self.lead, self.deck.span
+        return np.concatenate([[0.0], np.asarray(self.deck.nodes, float) + X, [L + 2 * X]])
 
     def _eval(self, xi: ArrayLike, order: int) -> FloatArray:
         """Shapes (order 0) or their derivatives (1, 2) at track-line positions: (n_m, n_x)."""
@@ -174,24 +216,6 @@ class TrackLine:
                     e * 2.0 * np.sin(u) / ell**2,
                 )[order]
                 out[:, mask] = delta[:, None] * g[None, :]
-        return out
-
-    def phi(self, x: ArrayLike) -> FloatArray:
-        return self._eval(x, 0)
-
-    def dphi(self, x: ArrayLike) -> FloatArray:
-        return self._eval(x, 1)
-
-    def d2phi(self, x: ArrayLike) -> FloatArray:
-        return self._eval(x, 2)
-
-    def EI(self, x: ArrayLike) -> FloatArray:
-        """Bending stiffness of the deck at track-line positions (0 on the approaches)."""
-        xi = np.atleast_1d(np.asarray(x, dtype=float))
-        on = (xi >= self.lead) & (xi <= self.lead + self.deck.span)
-        out = np.zeros(xi.shape)
-        if np.any(on):
-            out[on] = self.deck.EI(xi[on] - self.lead)
         return out
 
     def exp_terms(self):
@@ -215,15 +239,6 @@ class TrackLine:
             np.concatenate([C_in, C, C_out], axis=1),
             at_end,
         )
-
-    def subset(self, n: int) -> TrackLine:
-        return replace(self, deck=self.deck.subset(n))
-
-    def select(self, mask: ArrayLike) -> TrackLine:
-        return replace(self, deck=self.deck.select(mask))  # type: ignore[attr-defined]
-
-    def with_damping(self, damping_ratio: ArrayLike) -> TrackLine:
-        return replace(self, deck=self.deck.with_damping(damping_ratio))
 
 
 def track_line(ms: ModeShapes, approach_length: float) -> tuple[ModeShapes, float]:

@@ -27,15 +27,16 @@ force is ``P r_n(x_P)``: the same image carries motion and load, so every solver
 moving-force one included: the image is again an exponential sum per segment) runs on it
 unchanged.  The rails' mass and bending stiffness are not added to the deck's (two 60E1 rails,
 12.8 MN m^2, are 0.34 % of the ERRI 10 m beam's EI), and they couple the decks of a
-`SpanSeries` only through the wheel path and the spread of the loads, not by a stiffness.  The deck's own response (outputs at the deck points, internal forces) stays on the
-deck modes.
+`SpanSeries` only through the wheel path and the spread of the loads, not by a stiffness.
+The deck's own response (outputs at the deck points, internal forces) stays on the deck
+modes.
 
 Solution: on every segment of the deck line the particular solution of a term ``C exp(lam x)``
 of the shape is ``C exp(lam x) / (1 + (lam l)^4 / 4)`` (``lam^4 = beta^4`` for every term of a
 beam segment), plus the four homogeneous solutions ``exp((+-1 +- i) x / l)``; on each
 embankment the two decaying ones.  r, r', r'' and r''' are continuous at every node (the layer
 force k (w - r) is bounded, so even a jump of w leaves r''' continuous), which fixes the
-4 (n_seg + 1) real constants by one banded linear solve per mode.  The embankment segments
+4 (n_seg + 1) real constants by one small linear solve per mode.  The embankment segments
 end ``REACH l`` beyond the deck ends, where the image is below ``exp(-REACH) = 1.4e-9`` of its
 value at the end (it is cut to zero there).
 
@@ -50,13 +51,14 @@ its dynamic part is a spring in series with the wheel–rail contact (give the s
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidModelError
+from .approach import LineModes
 from .base import ModeShapes
 
 FloatArray = NDArray[np.float64]
@@ -102,6 +104,7 @@ def rail_terms(deck: ModeShapes, length: float):
     # exit embankment; each as (Re, Im) columns
     slots = [(0, 4)] + [(s, k) for s in range(1, n_seg + 1) for k in (3, 4)] + [(n_seg + 1, 3)]
     n_u = 2 * len(slots)
+    cols_at = [[c for c, (s, _) in enumerate(slots) if s in (j, j + 1)] for j in range(n_seg + 1)]
     lengths = np.diff(nodes)
     A = np.zeros((n_m, n_u, n_u))
     rhs = np.zeros((n_m, n_u))
@@ -112,9 +115,8 @@ def rail_terms(deck: ModeShapes, length: float):
             known = _term_values(lam[:, j], C[:, j], lengths[j], lengths[j], order)
             known -= _term_values(lam[:, j + 1], C[:, j + 1], lengths[j + 1], 0.0, order)
             rhs[:, row] = -known.real
-            for col, (s, k) in enumerate(slots):
-                if s not in (j, j + 1):
-                    continue
+            for col in cols_at[j]:
+                s, k = slots[col]
                 xi = lengths[s] if s == j else 0.0
                 r = lengths[s] if AT_END[k] else 0.0
                 z = lam[:, s, k] ** order * np.exp(lam[:, s, k] * (xi - r))
@@ -128,59 +130,19 @@ def rail_terms(deck: ModeShapes, length: float):
 
 
 @dataclass(frozen=True, eq=False)
-class RailPath:
-    """The rail images of the deck's mode shapes (`ModeShapes` on the rail line).
+class RailPath(LineModes):
+    """The rail images of the deck's mode shapes (`ModeShapes` on the rail line; `length` is
+    the characteristic length l of the rails on their support)."""
 
-    Coordinates: ``xi = x + lead`` with x the deck coordinate; the deck is
-    ``lead <= xi <= lead + deck.span``.
-    """
-
-    deck: ModeShapes
-    length: float  # characteristic length l of rails on their support [m]
+    reach = REACH
 
     @cached_property
     def _terms(self):
         return rail_terms(self.deck, self.length)
 
     @property
-    def path_scale(self) -> float:
-        """The length over which the rail bends (l): the fixed-step solver keeps its step in
-        train position below a quarter of it."""
-        return self.length
-
-    @property
-    def lead(self) -> float:
-        """Length of the rail line ahead of the deck [m] (REACH l)."""
-        return REACH * self.length
-
-    # --- the ModeShapes protocol ------------------------------------------------------------
-    @property
-    def omega(self) -> FloatArray:
-        return self.deck.omega
-
-    @property
-    def modal_mass(self) -> FloatArray:
-        return self.deck.modal_mass
-
-    @property
-    def damping_ratio(self) -> FloatArray:
-        return self.deck.damping_ratio
-
-    @property
     def nodes(self) -> FloatArray:
         return self._terms[2]
-
-    @property
-    def n_modes(self) -> int:
-        return self.deck.n_modes
-
-    @property
-    def f(self) -> FloatArray:
-        return self.deck.f
-
-    @property
-    def span(self) -> float:
-        return self.deck.span + 2 * self.lead
 
     def _eval(self, x: ArrayLike, order: int) -> FloatArray:
         """Images (order 0) or their derivatives (1, 2) at rail-line positions: (n_m, n_x);
@@ -195,37 +157,10 @@ class RailPath:
         val[:, (xi < 0.0) | (xi > nodes[-1])] = 0.0
         return val
 
-    def phi(self, x: ArrayLike) -> FloatArray:
-        return self._eval(x, 0)
-
-    def dphi(self, x: ArrayLike) -> FloatArray:
-        return self._eval(x, 1)
-
-    def d2phi(self, x: ArrayLike) -> FloatArray:
-        return self._eval(x, 2)
-
-    def EI(self, x: ArrayLike) -> FloatArray:
-        """Bending stiffness of the deck at rail-line positions (0 off the deck)."""
-        xi = np.atleast_1d(np.asarray(x, dtype=float))
-        on = (xi >= self.lead) & (xi <= self.lead + self.deck.span)
-        out = np.zeros(xi.shape)
-        if np.any(on):
-            out[on] = self.deck.EI(xi[on] - self.lead)
-        return out
-
     def exp_terms(self):
         """The images as exponential sums: 5 slots per segment (`AT_END`)."""
         lam, C, _ = self._terms
         return lam, C, AT_END.copy()
-
-    def subset(self, n: int) -> RailPath:
-        return RailPath(self.deck.subset(n), self.length)
-
-    def select(self, mask: ArrayLike) -> RailPath:
-        return RailPath(self.deck.select(mask), self.length)  # type: ignore[attr-defined]
-
-    def with_damping(self, damping_ratio: ArrayLike) -> RailPath:
-        return replace(self, deck=self.deck.with_damping(damping_ratio))
 
 
 def rail_path(ms: ModeShapes, length: float) -> RailPath:

@@ -761,6 +761,8 @@ def _info_doc(info: RunInfo) -> dict[str, Any]:
         doc["approach_length_m"] = info.extra["approach_length_m"]
     if info.extra.get("rail_bending"):  # the wheels on the rail images (`modes.rail`)
         doc["rail_bending"] = True
+    if "series_coupling" in info.extra:  # springs between the deck ends of a series
+        doc["series_coupling"] = dict(info.extra["series_coupling"])
     if "irregularity" in info.extra:  # the track profile of the interaction models
         doc["irregularity"] = dict(info.extra["irregularity"])
     if "contact_stiffness_N_per_m" in info.extra:  # a wheel-rail contact spring

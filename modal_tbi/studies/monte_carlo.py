@@ -29,13 +29,14 @@ from numpy.typing import ArrayLike
 
 from .._validate import check_int, positive
 from ..analysis import sweep
-from ..analysis.setup import check_speeds, setup
+from ..analysis.setup import check_rail_bending, check_speeds, setup
 from ..bridges import Bridge, SpanSeries, load_bridge
 from ..codes import en1991_2 as ec
 from ..errors import AccuracyWarning, bad_value
 from ..excitation.io import spectrum_function
 from ..excitation.profiles import random_profile
 from ..excitation.track import DEFAULT_LEAD_IN, Irregularity
+from ..modes.approach import DEFAULT_APPROACH_LENGTH, check_approach_length
 from ..results.monte_carlo import MonteCarloResult
 from ..solvers.load_models import get_load_model
 from ..trains import Train, TrainSet, load_train
@@ -87,6 +88,7 @@ def monte_carlo(
     steps_per_period: float = 10.0,
     contact_stiffness: float | None = None,
     rail_bending: bool = False,
+    approach_length: float = DEFAULT_APPROACH_LENGTH,
     fractile: float = 0.95,
     confidence: float = 0.95,
     maintenance: str = "careful",
@@ -109,7 +111,8 @@ def monte_carlo(
         Band [m] and number of cosines of each profile (`excitation.profiles.random_profile`).
     lead_in : float
         Profile run ahead of the deck [m] (`excitation.track`).
-    points, n_modes, fmax, zeta_add, steps_per_period, contact_stiffness, rail_bending
+    points, n_modes, fmax, zeta_add, steps_per_period, contact_stiffness, rail_bending,
+    approach_length
         As in `sweep`.
     fractile, confidence : float
         The fractile reported per speed and the level of every interval (`stats.montecarlo`).
@@ -119,6 +122,7 @@ def monte_carlo(
         As in `runner.run_tasks`: one task per realisation and one on smooth track.
     """
     model, n, seed = _check_options(model, spectrum, n_realisations, seed, maintenance)
+    rail_bending = check_rail_bending(rail_bending)
     if contact_stiffness is not None and not rail_bending and steps_per_period < CONTACT_STEPS:
         warnings.warn(
             f"steps_per_period={steps_per_period:g} with a contact spring: the deck ends' kink "
@@ -155,6 +159,8 @@ def monte_carlo(
     }
     if rail_bending:  # only when set: the keys of existing checkpoints stay valid
         common["rail_bending"] = True
+    if approach_length != DEFAULT_APPROACH_LENGTH:  # likewise
+        common["approach_length"] = float(check_approach_length(approach_length))
     tasks = []
     for i in range(-1, n):  # -1: smooth track
         task = {**common, "index": i}
@@ -222,6 +228,7 @@ def _sweep(task: dict[str, Any], br, tr):
         irregularity=_profile(task),
         contact_stiffness=task["contact_stiffness"],
         rail_bending=bool(task.get("rail_bending", False)),
+        approach_length=float(task.get("approach_length", DEFAULT_APPROACH_LENGTH)),
     )
 
 

@@ -241,13 +241,14 @@ CLI = ["-m", "modal_tbi", "damping-curve", "--frequencies", "3", "--masses", "15
 
 
 def test_sigint_stops_within_two_seconds_and_keeps_rows(tmp_path):
-    """Ctrl-C (SIGINT) during a 12-analysis batch on 2 worker processes: the CLI exits 130
-    within 2 s (not after computing the ~4 s of remaining work), the rows written so far stay in
-    the progress file, and no worker process is left."""
+    """Ctrl-C (SIGINT) during a 30-analysis batch on 2 worker processes: the CLI exits 130
+    within 2 s (not after computing the ~10 s of remaining work), the rows written so far stay
+    in the progress file, and no worker process is left.  (30, not 12: on a loaded machine a
+    12-analysis batch was seen to finish before the signal arrived.)"""
     out = tmp_path / "c.json"
     ck = Path(str(out) + ".progress.jsonl")
     p = _spawn(
-        CLI + ["--spans", "8:10:2", "--speeds", "150:350:25", "--workers", "2", "--out", str(out)]
+        CLI + ["--spans", "8:16:2", "--speeds", "150:350:25", "--workers", "2", "--out", str(out)]
     )
     try:
         assert _wait_for(lambda: len(_lines(ck)) >= 1, 60), p.stderr
@@ -265,7 +266,7 @@ def test_sigint_stops_within_two_seconds_and_keeps_rows(tmp_path):
     err = p.stderr.read()
     assert rc == 130 and "interrupted" in err and "Traceback" not in err, err
     assert dt < 2.0, dt
-    assert n_at_sigint <= len(_lines(ck)) < 12 and not out.exists()
+    assert n_at_sigint <= len(_lines(ck)) < 30 and not out.exists()
     assert _wait_for(lambda: not any(_alive(k) for k in kids), 1.0), kids
     assert not ck.with_name(ck.name + ".lock").exists()
 

@@ -164,6 +164,13 @@ def test_vanishing_coupling_gives_independent_decks():
     en_weak = mt.SpanSeries(three, coupling_k_phi=1e-6).modes()
     assert en_weak.n_modes == en_free.n_modes == 9
     np.testing.assert_allclose(en_weak.f, en_free.f, rtol=1e-9)
+    # a physical spring splits each band upward, above the decks' f3 = cut-off: the series
+    # still keeps its decks' nine modes (not only those below the cut-off)
+    for k in (1.0, 1e8):
+        s = mt.SpanSeries(three, coupling_k_phi=k)
+        ms = s.modes()
+        assert ms.n_modes == 9 and ms.f[-1] > en_free.f[-1]
+        assert mt.bridges.beams.en_mode_rule(s)[0] == 9
 
 
 def test_stiff_rotational_coupling_gives_the_continuous_beam():
@@ -195,6 +202,9 @@ def test_coupled_series_runs_through_the_analyses():
     r0 = mt.sweep(free, "ICE2", v, ["MF", "SIM"], points=[5.0, 15.0, 25.0])
     assert np.all(np.isfinite(r.envelope("SIM")))
     assert abs(r.peak("MF") / r0.peak("MF") - 1) > 1e-3  # the coupling changes the response
+    assert r.info.extra["series_coupling"] == {"k_v_N_per_m": 0.0, "k_phi_Nm_per_rad": 1e9}
+    assert r.to_dict()["info"]["series_coupling"]["k_phi_Nm_per_rad"] == 1e9
+    assert "series_coupling" not in r0.info.extra
     with pytest.raises(InvalidModelError, match="coupled") as e:
         mt.analysis.load_effects(s, "ICE2", v)
     assert "\n" not in str(e.value)
@@ -220,6 +230,12 @@ def test_coupling_from_toml(tmp_path):
         'name = "coupled"\ntype = "series"\ndecks = ["erri-d214-10m"]\ncoupling_k_phi = 1e9\n'
     )
     with pytest.raises(DataFileError, match="coupling_k_phi_Nm_per_rad"):
+        mt.load_bridge(p)
+    p.write_text(
+        'name = "coupled"\ntype = "series"\ndecks = ["erri-d214-10m"]\n'
+        "coupling_k_phi_Nm_per_rad = -1e9\n"
+    )
+    with pytest.raises(DataFileError, match=r"coupled.toml: field 'coupling_k_phi_Nm_per_rad'"):
         mt.load_bridge(p)
 
 
@@ -330,8 +346,13 @@ def test_lumped_end_masses_are_refused_when_coupled():
         left=mt.Support(k_v=2e9, k_phi=5e8, mass=2e4),
         right=mt.Support(k_v=3e9, k_phi=2e8),
     )
-    with pytest.raises(InvalidModelError, match="mass_length"):
-        mt.SpanSeries((ERRI, lumped), coupling_k_phi=1e9).modes(n_modes=4)
+    with pytest.raises(InvalidModelError, match=r"decks\[1\]\.left\.mass.*mass_length") as e:
+        mt.SpanSeries((ERRI, lumped), coupling_k_phi=1e9)
+    assert "\n" not in str(e.value)
+    # at the outer ends of the series a lumped mass stays a point mass of the chain
+    ms = mt.SpanSeries((lumped, ERRI), coupling_k_phi=1e-6).modes(n_modes=4)
+    free = mt.SpanSeries((lumped, ERRI)).modes(n_modes=4)
+    np.testing.assert_allclose(ms.f, free.f, rtol=1e-9)
 
 
 def test_mode_resources_of_a_coupled_series_are_the_chain_s():

@@ -214,6 +214,14 @@ def test_bad_rail_bending(bad):
     assert ("rail_bending" in str(e.value)) or ("approach_length" in str(e.value))
 
 
+def test_monte_carlo_checks_rail_bending():
+    from modal_tbi.studies.monte_carlo import monte_carlo
+
+    with pytest.raises(InvalidModelError, match="rail_bending") as e:
+        monte_carlo("erri-d214-10m", "ICE2", [80.0], "SIM", n_realisations=2, rail_bending="no")
+    assert "\n" not in str(e.value)
+
+
 def test_cli_rail_bending(capsys):
     from modal_tbi.cli import main
 
