@@ -29,6 +29,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .._validate import at_least
 from ..errors import bad_value
 from ..modes import ModeSet
 from ..modes.chain import BeamChain, Joint, modes_of_chain, segment_masses
@@ -73,14 +74,8 @@ class SpanSeries(ModalBridge):
                 )
         object.__setattr__(self, "decks", decks)
         for key in ("coupling_k_v", "coupling_k_phi"):
-            v = getattr(self, key)
-            try:
-                fv = float(v)
-            except (TypeError, ValueError):
-                fv = math.nan
-            if isinstance(v, bool) or not (math.isfinite(fv) and fv >= 0):
-                raise bad_value(key, v, "give a finite spring stiffness >= 0 (0: no coupling)")
-            object.__setattr__(self, key, fv)
+            fix = "give a finite spring stiffness >= 0 (0: no coupling)"
+            object.__setattr__(self, key, at_least(key, getattr(self, key), 0.0, fix))
         if self.coupled:
             self._check_joint_masses()
 
