@@ -241,14 +241,16 @@ CLI = ["-m", "modal_tbi", "damping-curve", "--frequencies", "3", "--masses", "15
 
 
 def test_sigint_stops_within_two_seconds_and_keeps_rows(tmp_path):
-    """Ctrl-C (SIGINT) during a 30-analysis batch on 2 worker processes: the CLI exits 130
-    within 2 s (not after computing the ~10 s of remaining work), the rows written so far stay
-    in the progress file, and no worker process is left.  (30, not 12: on a loaded machine a
-    12-analysis batch was seen to finish before the signal arrived.)"""
+    """Ctrl-C (SIGINT) during a 30-analysis batch (101 speeds each) on 2 worker processes:
+    the CLI exits 130 within 2 s (not after computing the ~30 s of remaining work), the rows
+    written so far stay in the progress file, and no worker process is left.  (The batch is
+    that long because on a loaded machine, with the tests on every core, a batch of 12
+    analyses at 9 speeds finished before the test process got to send the signal: the kill of
+    the finished, not yet reaped process then succeeds and the exit code is 0.)"""
     out = tmp_path / "c.json"
     ck = Path(str(out) + ".progress.jsonl")
     p = _spawn(
-        CLI + ["--spans", "8:16:2", "--speeds", "150:350:25", "--workers", "2", "--out", str(out)]
+        CLI + ["--spans", "8:16:2", "--speeds", "150:350:2", "--workers", "2", "--out", str(out)]
     )
     try:
         assert _wait_for(lambda: len(_lines(ck)) >= 1, 60), p.stderr
