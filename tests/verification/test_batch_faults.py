@@ -96,7 +96,15 @@ def _alive(pid: int) -> bool:
     return stat.rpartition(")")[2].split()[0] not in ("Z", "X")
 
 
+def _default_sigint() -> None:  # pragma: no cover - runs in the child before exec
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _spawn(args: list[str]) -> subprocess.Popen:
+    """The CLI as a user's terminal starts it: Ctrl-C with its default action.  (A test run
+    started in the background of a shell without job control, as some CI runners do,
+    inherits an ignored SIGINT, and pytest-xdist's workers pass it on: the CLI would then
+    rightly ignore the test's Ctrl-C.)"""
     env = {**os.environ, "PYTHONPATH": str(REPO)}
     return subprocess.Popen(
         [sys.executable, *args],
@@ -105,6 +113,7 @@ def _spawn(args: list[str]) -> subprocess.Popen:
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=_default_sigint,
     )
 
 
@@ -244,9 +253,8 @@ def test_sigint_stops_within_two_seconds_and_keeps_rows(tmp_path):
     """Ctrl-C (SIGINT) during a 30-analysis batch (101 speeds each) on 2 worker processes:
     the CLI exits 130 within 2 s (not after computing the ~30 s of remaining work), the rows
     written so far stay in the progress file, and no worker process is left.  (The batch is
-    that long because on a loaded machine, with the tests on every core, a batch of 12
-    analyses at 9 speeds finished before the test process got to send the signal: the kill of
-    the finished, not yet reaped process then succeeds and the exit code is 0.)"""
+    long enough that it cannot finish before the signal even on a loaded machine; the CLI is
+    started with Ctrl-C at its default action, see `_spawn`.)"""
     out = tmp_path / "c.json"
     ck = Path(str(out) + ".progress.jsonl")
     p = _spawn(
