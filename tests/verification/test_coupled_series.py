@@ -218,13 +218,18 @@ def test_fixed_step_against_solve_ivp_on_a_coupled_series():
     assert fixed.peak_acceleration.value == pytest.approx(ivp.peak_acceleration.value, rel=5e-3)
 
 
-def test_coupling_from_toml(tmp_path):
+def _two_erri_decks(tmp_path, line: str):
+    """A series file of two ERRI decks with one more `line`; loaded."""
     p = tmp_path / "coupled.toml"
     p.write_text(
-        'name = "coupled"\ntype = "series"\ndecks = ["erri-d214-10m", "erri-d214-10m"]\n'
-        "coupling_k_phi_Nm_per_rad = 1e9\n"
+        f'name = "coupled"\ntype = "series"\ndecks = ["erri-d214-10m", "erri-d214-10m"]\n{line}\n'
     )
-    b = mt.load_bridge(p)
+    return mt.load_bridge(p)
+
+
+def test_coupling_from_toml(tmp_path):
+    p = tmp_path / "coupled.toml"
+    b = _two_erri_decks(tmp_path, "coupling_k_phi_Nm_per_rad = 1e9")
     assert b.coupled and b.coupling_k_phi == 1e9 and b.coupling_k_v == 0.0
     p.write_text(
         'name = "coupled"\ntype = "series"\ndecks = ["erri-d214-10m"]\ncoupling_k_phi = 1e9\n'
@@ -365,12 +370,7 @@ def test_mode_resources_of_a_coupled_series_are_the_chain_s():
 
 
 def test_vertical_coupling_from_toml(tmp_path):
-    p = tmp_path / "coupled.toml"
-    p.write_text(
-        'name = "coupled"\ntype = "series"\ndecks = ["erri-d214-10m", "erri-d214-10m"]\n'
-        "coupling_k_v_N_per_m = 2e9\n"
-    )
-    b = mt.load_bridge(p)
+    b = _two_erri_decks(tmp_path, "coupling_k_v_N_per_m = 2e9")
     assert b.coupled and b.coupling_k_v == 2e9 and b.coupling_k_phi == 0.0
 
 
