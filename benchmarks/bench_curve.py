@@ -7,7 +7,7 @@ Usage::
 
 Prints ONE JSON document on stdout (progress goes to stderr):
 
-* ``curve``: ``modal_tbi.curve.damping_curve(fam, trains=("ICE2", "Eurostar"), model="SIM",
+* ``curve``: ``modal_tbi.studies.damping_curve.damping_curve(fam, trains=("ICE2", "Eurostar"), model="SIM",
   speeds=v, workers=N)`` with ``fam = bridge_family(np.arange(5, 30, 1.0), n_frequencies=2,
   masses=(10000, 20000))`` (100 simply supported bridges: spans 5..29 m, 2 first frequencies
   between the EN limits, 2 masses per length), speeds 150:350:1 km/h (201 speeds, in m/s), so

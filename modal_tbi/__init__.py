@@ -6,12 +6,11 @@ Subpackages by layer, lowest first (a module imports only from layers below it; 
 import-linter contract in ``pyproject.toml`` enforces it): ``units``, ``errors``,
 ``_validate``, ``_toml``, ``_generated``, ``codes``, ``stats`` · ``modes`` · ``bridges``,
 ``trains`` · ``excitation`` · ``solvers`` · ``results`` · ``analysis`` · ``studies`` ·
-``plotting`` · ``cli``.  The old module paths ``eurocode``, ``damping``, ``curve``,
-``screening``, ``vehicles``, ``interaction`` and ``moving_forces`` stay importable.
+``plotting`` · ``cli``.
 """
 
 from ._version import __version__
-from .analysis import load_effects, simulate, sweep
+from .analysis import AnalysisOptions, load_effects, simulate, sweep
 from .bridges import (
     ContinuousBeam,
     ModalTable,
@@ -49,6 +48,7 @@ from .trains import (
 )
 
 __all__ = [
+    "AnalysisOptions",
     "CheckResult",
     "ContinuousBeam",
     "check",

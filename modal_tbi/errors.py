@@ -69,10 +69,16 @@ def closest_name(name: str, choices: list[str]) -> str | None:
     return lowered[match[0]] if match else None
 
 
+def did_you_mean(name: str, choices: list[str]) -> str:
+    """``"did you mean 'x'? "`` for the entry of `choices` closest to `name`, or ``""``: the one
+    spelling of that hint in every message."""
+    hint = closest_name(name, choices)
+    return f"did you mean {hint!r}? " if hint else ""
+
+
 def unknown_name(kind: str, name: str, choices: list[str]) -> UnknownNameError:
     """Build an `UnknownNameError` suggesting the closest catalogue entry."""
-    hint = closest_name(name, choices)
-    suggestion = f"did you mean {hint!r}? " if hint else ""
+    suggestion = did_you_mean(name, choices)
     return UnknownNameError(
         f"{kind}={name!r} is not in the catalogue: {suggestion}"
         f"known: {', '.join(choices)}; or give a path to a TOML file"

@@ -41,11 +41,11 @@ def _lint_imports(cwd: Path) -> subprocess.CompletedProcess:
 
 
 def test_import_layers():
-    """The import-linter contracts in pyproject.toml hold: layers, no cycles, compat paths
-    unused inside the package, matplotlib only in plotting."""
+    """The import-linter contracts in pyproject.toml hold: layers, no cycles, matplotlib only
+    in plotting."""
     r = _lint_imports(ROOT)
     assert r.returncode == 0, r.stdout + r.stderr
-    assert "4 kept, 0 broken" in r.stdout
+    assert "3 kept, 0 broken" in r.stdout
 
 
 @pytest.mark.parametrize(
@@ -53,14 +53,12 @@ def test_import_layers():
     [
         ("solvers/peaks.py", "from ..analysis import sweep", "layers"),
         ("solvers/events.py", "from .peaks import PeakResult", "acyclic"),
-        ("codes/en1991_2.py", "from ..eurocode import ACC_LIMIT_BALLASTED", "compat"),
         ("trains/model.py", "import matplotlib", "matplotlib"),
     ],
 )
 def test_import_contracts_catch_violations(tmp_path, module, line, contract):
     """Each contract breaks on the violation it exists for (checked on a copy of the package):
-    an upward import, a cycle between siblings, an internal use of an old path, matplotlib
-    outside plotting."""
+    an upward import, a cycle between siblings, matplotlib outside plotting."""
     shutil.copytree(ROOT / "modal_tbi", tmp_path / "modal_tbi")
     shutil.copy(ROOT / "pyproject.toml", tmp_path / "pyproject.toml")
     target = tmp_path / "modal_tbi" / module

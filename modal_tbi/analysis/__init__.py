@@ -1,5 +1,6 @@
 """Public analyses: one passage (`simulate`) and speed sweeps (`sweep`).
 
+- `options`: `AnalysisOptions`, the settings every analysis shares (one default each);
 - `setup`: bridge, modes, damping and output points shared by every analysis; input checks;
 - `solve`: the one dispatch from a load model (`solvers.load_models`) to its solver;
 - `simulate`, `sweep`: the analyses;
@@ -13,12 +14,14 @@ from .._limits import Limits
 from ..errors import AccuracyWarning, ContactLossWarning, PlausibilityWarning, SpeedRangeEdgeWarning
 from ..solvers.load_models import MODELS
 from .load_effects import load_effects
-from .setup import DECK_POINTS, TBI_METHODS, Setup, setup
+from .options import TBI_METHODS, AnalysisOptions
+from .setup import DECK_POINTS, Setup, setup
 from .simulate import simulate
 from .speeds import parse_range, parse_speeds
 from .sweep import sweep
 
 __all__ = [
+    "AnalysisOptions",
     "load_effects",
     "DECK_POINTS",
     "MODELS",

@@ -11,7 +11,7 @@ first term is the static response to the loads where they are, so the moment
 and the truncated sum converges fast: the static part, which plain modal summation needs many
 modes for (the moment under a point load has a kink), is the exact influence line
 (`bridges.statics`); the modes carry only the dynamic part.  The shear likewise with
-phi_n''', the deflection with phi_n.  ``method="modal"`` gives the plain summation ``M = -EI sum phi_n'' q_n`` for
+phi_n''', the deflection with phi_n.  ``summation="modal"`` gives the plain summation ``M = -EI sum phi_n'' q_n`` for
 comparison (it converges like 1/n at a loaded section).
 
 The response is sampled uniformly in train position (``ds``: ``samples_per_period`` samples
@@ -27,7 +27,9 @@ from __future__ import annotations
 
 import os
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -39,6 +41,7 @@ from ..errors import bad_value
 from ..results.load_effects import LoadEffects
 from ..solvers.moving_forces import solve_modal
 from ..trains import Train, TrainSet
+from .options import AnalysisOptions, resolve_options
 from .setup import check_speeds, setup, train_list
 
 METHODS = ("mode-acceleration", "modal")
@@ -52,35 +55,39 @@ def load_effects(
     train: Train | TrainSet | str | Path,
     speeds: ArrayLike,
     sections: ArrayLike | None = None,
+    options: AnalysisOptions | None = None,
     *,
-    n_modes: int | None = None,
-    fmax: float | None = None,
-    zeta_add: float = 0.0,
-    method: str = "mode-acceleration",
-    samples_per_period: float = 20.0,
-    workers: int | None = None,
+    summation: str = "mode-acceleration",
+    history_samples_per_period: float = 20.0,
+    **option_fields: Any,
 ) -> LoadEffects:
     """Largest bending moment and shear at `sections` under moving forces, per train and
     speed, with their static values (the slow passage) and the dynamic factors phi'_dyn.
 
     Parameters
     ----------
-    bridge, train, speeds, n_modes, fmax, zeta_add
-        As in `sweep` (speeds in m/s; modes by the EN 1991-2 rule by default).
+    bridge, train, speeds
+        As in `sweep` (speeds in m/s).
     sections : array_like, optional
         Sections [m] (default midspan).
-    method : {"mode-acceleration", "modal"}
+    options : AnalysisOptions, optional
+        Its `n_modes` / `fmax` (default: the EN 1991-2 rule), `delta_zeta` and `workers`
+        (threads over the trains, default min(4, CPUs)) are used; the sections replace its
+        `points`.
+    summation : {"mode-acceleration", "modal"}
         Mode-acceleration (static correction, the default) or plain modal summation.
-    samples_per_period : float
-        Samples per period of the highest mode at the lowest speed (>= 8).
-    workers : int, optional
-        Threads over the trains (default min(4, CPUs)).
+    history_samples_per_period : float
+        Samples of the passage per period of the highest mode at the lowest speed (>= 8).
+    **option_fields
+        Fields of `AnalysisOptions` given as keywords.
     """
-    if method not in METHODS:
-        raise bad_value("method", method, f"use one of {', '.join(METHODS)}")
-    if not (isinstance(samples_per_period, int | float) and samples_per_period >= 8):
-        raise bad_value("samples_per_period", samples_per_period, "use at least 8 (default 20)")
-    s = setup(bridge, n_modes, fmax, zeta_add, sections, False)
+    o = resolve_options(options, option_fields, "load_effects")
+    if summation not in METHODS:
+        raise bad_value("summation", summation, f"use one of {', '.join(METHODS)}")
+    spp = history_samples_per_period
+    if not (isinstance(spp, int | float) and spp >= 8):
+        raise bad_value("history_samples_per_period", spp, "use at least 8 (default 20)")
+    s = setup(bridge, replace(o, points=sections, deck_max=False))
     name, trains = train_list(train)
     v = check_speeds(speeds)
     ms, L = s.modes, s.modes.span
@@ -89,7 +96,7 @@ def load_effects(
     shapes = {"moment": ms.d2phi(x).T * EI, "shear": ms.d3phi(x).T * EI}  # (n_s, n_m) x EI
     shapes["deflection"] = -ms.phi(x).T  # w = sum phi q: the same form with -phi
     shapes["rotation"] = -ms.dphi(x).T  # w' likewise
-    ds = min(float(v.min()) / (samples_per_period * float(ms.f.max())), L / 200.0)
+    ds = min(float(v.min()) / (spp * float(ms.f.max())), L / 200.0)
     out = {q: np.zeros((len(trains), v.size, x.size)) for q in shapes}
     stat = {q: np.zeros((len(trains), x.size)) for q in shapes}
 
@@ -105,11 +112,11 @@ def load_effects(
             stat[q][it] = np.abs(static[q]).max(axis=1)
         sol = solve_modal(ms, a, P, v, s.zeta)
         for iv in range(v.size):
-            peak = _dynamic_peaks(sol, iv, pos, ds, static, shapes, s.zeta, ms, method)
+            peak = _dynamic_peaks(sol, iv, pos, ds, static, shapes, s.zeta, ms, summation)
             for q in shapes:
                 out[q][it, iv] = peak[q]
 
-    n_workers = min(workers or min(4, os.cpu_count() or 1), len(trains))
+    n_workers = min(o.workers or min(4, os.cpu_count() or 1), len(trains))
     if n_workers > 1:  # trains on threads: the compiled evaluation releases the GIL
         with ThreadPoolExecutor(max_workers=n_workers) as ex:
             list(ex.map(one, range(len(trains))))
@@ -122,7 +129,7 @@ def load_effects(
         train_names=tuple(t.name for t in trains),
         speed=v,
         sections=x,
-        method=method,
+        summation=summation,
         moment=out["moment"],
         shear=out["shear"],
         moment_static=stat["moment"],
@@ -134,10 +141,10 @@ def load_effects(
         n_modes=ms.n_modes,
         info={
             "ds_m": ds,
-            "samples_per_period": samples_per_period,
+            "samples_per_period": spp,
             "tail_periods": TAIL_PERIODS,
             "f_max_hz": float(ms.f.max()),
-            "zeta_add": zeta_add,
+            "delta_zeta": o.delta_zeta,
         },
     )
 
@@ -159,7 +166,7 @@ def _static(bridge, x, a, P, pos) -> dict[str, np.ndarray]:
     return out
 
 
-def _dynamic_peaks(sol, iv, pos, ds, static, shapes, zeta, ms, method) -> dict[str, np.ndarray]:
+def _dynamic_peaks(sol, iv, pos, ds, static, shapes, zeta, ms, summation) -> dict[str, np.ndarray]:
     """max |M|, |V| over the forced samples (uniform in train position) and the free tail, for
     speed `iv` (n_s,) each."""
     v = float(sol.speeds[iv])
@@ -177,13 +184,13 @@ def _dynamic_peaks(sol, iv, pos, ds, static, shapes, zeta, ms, method) -> dict[s
             sl = slice(lo, min(n, lo + _BLOCK))
             iev = np.full(sl.stop - sl.start, pe.size - 1) if part_ie is None else part_ie[sl]
             q0, q1, q2 = sol.evaluate(np.full(iev.size, iv), iev, part_tau[sl], (0, 1, 2))
-            if method == "modal":
+            if summation == "modal":
                 modal = -q0  # M = -EI sum phi'' q
             else:
                 modal = (q2 + 2 * zeta * w * q1) / w**2  # M - M_stat = EI sum phi'' (...)
             for q, shp in shapes.items():
                 y = modal @ shp.T  # (n, n_s)
-                if with_static and method != "modal":
+                if with_static and summation != "modal":
                     y = y + static[q][:, sl].T
                 peak[q] = np.maximum(peak[q], np.abs(y).max(axis=0))
     return peak

@@ -38,6 +38,7 @@ from ..results import RefinedPeak
 from ..solvers.peaks import PeakResult
 from ..trains import Train, characteristic_length
 from ..units import KMH_PER_MS
+from .options import REFINE_THRESHOLD
 
 FloatArray = NDArray[np.float64]
 
@@ -45,8 +46,9 @@ FloatArray = NDArray[np.float64]
 SPEED_TOL_KMH = 0.01
 #: relative peak tolerance of a located maximum (the parabola's predicted gain) [-]
 PEAK_RTOL = 1e-4
-#: local maxima below this fraction of the curve's grid maximum are not refined [-]
-THRESHOLD = 0.9
+#: local maxima below this fraction of the curve's grid maximum are not refined [-] (the
+#: default of `AnalysisOptions.refine_threshold`, written there)
+THRESHOLD = REFINE_THRESHOLD
 #: speeds filling a bracket in the first iteration
 FIRST_FILL = 8
 #: speeds filling the bracket of a maximum at an end of the speed range (it usually stays)

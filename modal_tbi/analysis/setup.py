@@ -1,7 +1,7 @@
 """The common set-up of every analysis: bridge, modes, damping, output points, validated inputs.
 
 `Setup` holds what `simulate` and `sweep` share (modes by the EN 1991-2 rule or a count /
-cut-off, damping including `zeta_add`, output points and the shapes there); the checks here
+cut-off, damping including `delta_zeta`, output points and the shapes there); the checks here
 give the one-line messages of bad input.
 """
 
@@ -16,23 +16,21 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .. import _limits
-from .._validate import at_least, fraction
 from .._version import __version__
 from ..bridges import Bridge, load_bridge
 from ..bridges.beams import en_mode_rule, plausibility
 from ..errors import AccuracyWarning, ContactLossWarning, PlausibilityWarning, bad_value
 from ..modes import ModeSet, ModeShapes
-from ..modes.approach import DEFAULT_APPROACH_LENGTH, check_approach_length, track_line
+from ..modes.approach import DEFAULT_APPROACH_LENGTH, track_line
 from ..modes.rail import rail_path
 from ..results import RunInfo
 from ..solvers.peaks import PeakResult
 from ..trains import Train, TrainSet, load_train
 from ..units import KMH_PER_MS, KN, G
+from .options import AnalysisOptions
 
 FloatArray = NDArray[np.float64]
 
-#: methods of the interaction models: the fast fixed-step path and the solve_ivp reference
-TBI_METHODS = ("fixed-step", "ivp")
 #: points of the output grid along the deck for ``deck_max``
 DECK_POINTS = 51
 #: the coarsest fixed step known to be accurate [steps per period of the highest frequency]:
@@ -78,53 +76,8 @@ class Setup:
         return self.modes if self.track is None else self.track
 
 
-def check_deck_max(deck_max: bool | str) -> bool | str:
-    """``deck_max``: False (the given points), True (every grid point searched) or
-    ``"envelope"`` (the maximum over the grid and where it is; `solvers.peaks.peaks`)."""
-    if isinstance(deck_max, bool | np.bool_):
-        return bool(deck_max)
-    if isinstance(deck_max, str) and deck_max == "envelope":
-        return deck_max
-    raise bad_value(
-        "deck_max",
-        deck_max,
-        "use False, True (every grid point) or 'envelope' (the maximum over the deck)",
-    )
-
-
-#: the densest fixed step accepted [steps per period]: far beyond any accuracy need (the
-#: error at 10 steps is 2.4e-4, second order), and the step count must stay countable
-MAX_STEPS_PER_PERIOD = 1e9
 #: speeds above this are refused [m/s] (36 000 km/h: a unit error, not a train)
 MAX_SPEED = 1e4
-
-
-def check_steps(steps_per_period: float) -> None:
-    """The fixed-step density: at least 2 steps per period, at most `MAX_STEPS_PER_PERIOD`."""
-    n = at_least(
-        "steps_per_period", steps_per_period, 2.0, "use at least 2 steps per period (default 10)"
-    )
-    if n > MAX_STEPS_PER_PERIOD:
-        raise bad_value(
-            "steps_per_period",
-            steps_per_period,
-            f"use at most {MAX_STEPS_PER_PERIOD:g} steps per period (default 10; 10 is accurate "
-            "to 2.4e-4)",
-        )
-
-
-def check_rail_bending(rail_bending: object) -> bool:
-    """``rail_bending``: True (the wheels on the bending rails, `modes.rail`) or False."""
-    if not isinstance(rail_bending, bool | np.bool_):
-        raise bad_value("rail_bending", rail_bending, "use True (rails bend) or False")
-    return bool(rail_bending)
-
-
-def check_method(method: str) -> str:
-    """``"fixed-step"`` or ``"ivp"``."""
-    if method not in TBI_METHODS:
-        raise bad_value("method", method, f"use one of {', '.join(TBI_METHODS)}")
-    return method
 
 
 def check_speeds(speeds: ArrayLike) -> FloatArray:
@@ -172,40 +125,35 @@ def _output_points(
 
 def setup(
     bridge: Bridge | str | Path,
-    n_modes: int | None,
-    fmax: float | None,
-    zeta_add: float,
-    points: ArrayLike | None,
-    deck_max: bool,
-    deck_points: int = DECK_POINTS,
+    options: AnalysisOptions,
+    *,
     limits: _limits.Limits | None = None,
-    approach_length: float = DEFAULT_APPROACH_LENGTH,
-    rail_bending: bool = False,
+    deck_points: int = DECK_POINTS,
 ) -> Setup:
-    """Load the bridge, compute its modes and the output points (see `simulate`)."""
-    mode = check_deck_max(deck_max)
-    check_rail_bending(rail_bending)
+    """Load the bridge, compute its modes and the output points of `options` (see
+    `AnalysisOptions`); `limits` replaces ``options.limits`` (already resolved)."""
+    o = options
     br = load_bridge(bridge)
-    ms = br.modes(n_modes=n_modes, fmax=fmax, limits=limits)
-    za = fraction("zeta_add", zeta_add, "0.005 for 0.5 %", "0.005 = 0.5 %")
+    ms = br.modes(n_modes=o.n_modes, fmax=o.fmax, limits=o.limits if limits is None else limits)
+    points, mode = o.points, o.deck_max
     x = _output_points(br.span, points, bool(mode), deck_points, default_points(br))
-    if rail_bending:
-        track = rail_path(ms, check_approach_length(approach_length))
+    if o.rail_bending:
+        track = rail_path(ms, o.approach_length)
         lead = track.lead
     else:
-        track, lead = track_line(ms, approach_length)
+        track, lead = track_line(ms, o.approach_length)
     return Setup(
         bridge=br,
         modes=ms,
-        zeta=ms.damping_ratio + za,
+        zeta=ms.damping_ratio + o.delta_zeta,
         x_obs=x,
         phi_obs=ms.phi(x).T,
         envelope=_envelope_points(x, points) if mode == "envelope" else None,
         deck=_envelope_points(x, points) if mode else None,
         track=None if track is ms else track,
         lead=lead,
-        approach_length=float(approach_length),
-        rail_bending=bool(rail_bending),
+        approach_length=float(o.approach_length),
+        rail_bending=o.rail_bending,
     )
 
 
@@ -217,14 +165,14 @@ def _envelope_points(x: FloatArray, points: ArrayLike | None) -> NDArray[np.bool
     return mask if mask.sum() > 1 else None
 
 
-def run_info(s: Setup, zeta_add: float, **extra) -> RunInfo:
+def run_info(s: Setup, delta_zeta: float, **extra) -> RunInfo:
     """The `RunInfo` of an analysis on `s` (method set by the caller where not exact-modal)."""
     return RunInfo(
         method="exact-modal",
         n_modes=s.modes.n_modes,
         f_max_hz=float(s.modes.f.max()),
         damping_ratio=tuple(float(z) for z in s.zeta),
-        zeta_add=float(zeta_add),
+        delta_zeta=float(delta_zeta),
         version=__version__,
         extra={**_track_info(s), **_coupling_info(s), **extra},
     )
@@ -305,20 +253,20 @@ def input_warnings(
     s: Setup,
     trains: Sequence[Train],
     v: FloatArray,
+    options: AnalysisOptions,
     *,
-    n_modes: int | None,
-    fmax: float | None,
-    fixed_steps: float | None,
+    fixed_steps: bool,
 ) -> list[dict]:
     """Warn (and return the records of) settings below known accuracy and implausible inputs.
 
     - `AccuracyWarning`: fewer modes than the EN 1991-2 rule max(30 Hz, 1.5 f1, f3) asks
-      (only when `n_modes` or `fmax` is given); a fixed step (`fixed_steps` steps per period,
-      None: no fixed-step solver) coarser than `MIN_ACCURATE_STEPS`;
+      (only when `n_modes` or `fmax` is given); with a fixed-step solver (`fixed_steps`), a
+      step coarser than `MIN_ACCURATE_STEPS` per period;
     - `PlausibilityWarning`: the bridge checks of `bridges.beams.plausibility` (f1 band,
       static deflection), an axle load above 40 t, a speed above 150 m/s.
     """
     records: list[dict] = []
+    n_modes, fmax = options.n_modes, options.fmax
     if n_modes is not None or fmax is not None:
         n_en, cutoff = en_mode_rule(s.bridge)
         if s.modes.n_modes < n_en:
@@ -341,11 +289,11 @@ def input_warnings(
                 f"the EN 1991-2 cut-off max(30 Hz, 1.5 f1, f3) = {cutoff:.4g} Hz: modes above "
                 "the table are missing; export more modes from the FE model",
             )
-    if fixed_steps is not None and float(fixed_steps) < MIN_ACCURATE_STEPS:
+    if fixed_steps and float(options.steps_per_period) < MIN_ACCURATE_STEPS:
         record_warning(
             records,
             AccuracyWarning,
-            f"steps_per_period={fixed_steps!r} is below {MIN_ACCURATE_STEPS:g}, the coarsest "
+            f"steps_per_period={options.steps_per_period!r} is below {MIN_ACCURATE_STEPS:g}, the coarsest "
             "step verified accurate (peak acceleration within 0.11 % of the solve_ivp reference "
             "at 5, 0.02 % at 10; 1.2 % off at 2 with 6 modes): use the default 10",
         )

@@ -4,27 +4,25 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from .. import _limits
 from ..bridges import Bridge
 from ..errors import bad_value
-from ..excitation.profiles import Profile
-from ..excitation.track import NO_VEHICLE, Irregularity, as_irregularity, describe
-from ..modes.approach import DEFAULT_APPROACH_LENGTH
+from ..excitation.track import NO_VEHICLE, as_irregularity, describe
 from ..results import Peak, RunInfo, TimeResponse
 from ..solvers.load_models import LoadModel, get_load_model
 from ..solvers.moving_forces import MAX_SAMPLES, solve_modal, time_history
 from ..solvers.peaks import PeakResult, free_vibration_history, peaks
 from ..trains import Train, TrainSet, load_train
 from ..units import KMH_PER_MS
+from .options import AnalysisOptions, resolve_options
 from .setup import (
     Setup,
-    check_method,
     check_speeds,
-    check_steps,
     contact_loss,
     input_warnings,
     run_info,
@@ -40,26 +38,11 @@ def simulate(
     train: Train | str | Path,
     speed: float,
     model: str = "MF",
+    options: AnalysisOptions | None = None,
     *,
-    n_modes: int | None = None,
-    fmax: float | None = None,
-    zeta_add: float = 0.0,
-    points: ArrayLike | None = None,
-    deck_max: bool | str = False,
     dt: float | None = None,
     t_end: float | None = None,
-    method: str = "fixed-step",
-    convective: bool = True,
-    sim_wheel_mass: bool = True,
-    steps_per_period: float = 10.0,
-    ivp_samples_per_period: float = 60.0,
-    limits: _limits.Limits | None = None,
-    approach_length: float = DEFAULT_APPROACH_LENGTH,
-    rail_bending: bool = False,
-    irregularity: Irregularity | Profile | str | Path | None = None,
-    lead_in: float | None = None,
-    contact_stiffness: float | None = None,
-    unilateral_contact: bool = False,
+    **option_fields: Any,
 ) -> TimeResponse:
     """Deck response to one passage of `train` at `speed`.
 
@@ -72,17 +55,15 @@ def simulate(
     speed : float
         Train speed [m/s].
     model : str
-        Load model: ``"MF"`` (moving forces) or an interaction model ``"MM"``, ``"QC"``,
+        Vehicle model: ``"MF"`` (moving forces) or an interaction model ``"MM"``, ``"QC"``,
         ``"SIM"``, ``"RB1"``, ``"RB2"`` (needs vehicle data in the train).
-    n_modes, fmax : int or float, optional
-        Modes by count or by cut-off [Hz]; default max(30 Hz, 1.5 f1, f3) (EN 1991-2).
-    zeta_add : float
-        Additional damping added to every mode [-] (fraction: 0.005 = 0.5 %).
-    points : array_like, optional
-        Output points [m] from the left support; default midspan.
-    deck_max : bool or "envelope"
-        Also output a grid of `DECK_POINTS` points along the deck (``"envelope"`` is the same
-        as True for one speed: every point's maximum is searched).
+    options : AnalysisOptions, optional
+        Modes, damping, output points, interaction and track settings
+        (`modal_tbi.AnalysisOptions`; defaults there).  Here ``deck_max="envelope"`` is the
+        same as True (every point's maximum is searched at one speed), `method` chooses the
+        fixed-step path or the ``ivp`` reference, and `unilateral_contact` (with
+        `contact_stiffness` and ``method="ivp"``) lets the wheels lift off and land
+        (`TimeResponse.separations`).
     dt : float, optional
         Moving forces: output sampling [s]; default 1/20 of the shortest period.  The peaks are
         found on the exact solution, not on these samples.  (Interaction models sample at their
@@ -92,38 +73,18 @@ def simulate(
         Interaction models: after the last wheel leaves, the bridge's exact free vibration
         (vehicle DOFs NaN, contact forces the static loads); a `t_end` before the exit cuts the
         history.  The peaks always cover the whole passage and its free vibration.
-    method : str
-        Interaction models only: ``"fixed-step"`` (fast path) or ``"ivp"`` (solve_ivp reference).
-    convective : bool
-        Keep the convective terms v phi', v^2 phi'' of the wheel motion (interaction models).
-    sim_wheel_mass : bool
-        Include the wheelset mass in the SIM model (ERRI D214 neglected it).
-    steps_per_period : float
-        Fixed-step path: steps per period of the highest bridge or vehicle frequency.
-    ivp_samples_per_period : float
-        ``method="ivp"``: output samples per period of the highest frequency (the peak is
-        refined by a parabola through the best samples).
-    limits : Limits, optional
-        Resource limits (see `sweep`).
-    approach_length : float
-        The track approach onto a deck whose ends move, as in `sweep` (0: the wheel path jumps
-        onto the deck; with `rail_bending` the rails' characteristic length, > 0).  With an
-        approach the history starts with the first axle on it, at
-        t = -(approach length) / speed < 0 (t = 0: the first axle reaches the deck).
-    rail_bending : bool
-        The wheels on the bending rails, as in `sweep` (the history then starts with the first
-        axle on the rail line, `modes.rail.REACH` x `approach_length` ahead of the deck).
-    irregularity, lead_in
-        Track profile and lead-in, as in `sweep` (interaction models; moving forces refuse
-        it).  The fixed-step history starts when the first axle reaches the solvers' line
-        (the vehicles' run over the lead-in is not part of it); the ``ivp`` history includes
-        the lead-in (t < 0, the deck at rest).
-    contact_stiffness : float, optional
-        Interaction models: a linear wheel–rail spring [N/m per axle], as in `sweep`.
-    unilateral_contact : bool
-        With `contact_stiffness` and ``method="ivp"``: the springs cannot pull; a wheel lifts
-        off where its contact force would turn tensile, flies (gravity and suspension only)
-        and lands, each switch an event of the integration (`TimeResponse.separations`).
+    **option_fields
+        Fields of `AnalysisOptions` given as keywords (``simulate(b, t, v, n_modes=5)``):
+        they replace those of `options`.
+
+    Notes
+    -----
+    With an approach onto a deck whose ends move, the history starts with the first axle on
+    it, at t = -(approach length) / speed < 0 (t = 0: the first axle reaches the deck); with
+    `rail_bending`, with the first axle on the rail line, `modes.rail.REACH` x
+    `approach_length` ahead of the deck.  With an irregularity the fixed-step history starts
+    when the first axle reaches the solvers' line (the vehicles' run over the lead-in is not
+    part of it); the ``ivp`` history includes the lead-in (t < 0, the deck at rest).
 
     Returns
     -------
@@ -131,22 +92,20 @@ def simulate(
         Warnings (`AccuracyWarning`, `PlausibilityWarning`) are also recorded in
         ``info.extra["warnings"]``.
     """
+    o = resolve_options(options, option_fields, "simulate")
     lm = get_load_model(model)
-    irr = as_irregularity(irregularity, lead_in)
-    if (irr is not None or contact_stiffness is not None) and not lm.interaction:
+    irr = as_irregularity(o.irregularity, o.lead_in)
+    if (irr is not None or o.contact_stiffness is not None) and not lm.interaction:
         raise bad_value("model", model, NO_VEHICLE)
-    if unilateral_contact and (method != "ivp" or contact_stiffness is None):
+    if o.unilateral_contact and (o.method != "ivp" or o.contact_stiffness is None):
         raise bad_value(
             "unilateral_contact",
             True,
             "lift-off and landing are events of the ivp path: give contact_stiffness and "
             "method='ivp'",
         )
-    check_method(method)
-    check_steps(steps_per_period)
-    limits = _limits.resolve(limits)
-    where = dict(limits=limits, approach_length=approach_length, rail_bending=rail_bending)
-    s = setup(bridge, n_modes, fmax, zeta_add, points, deck_max, **where)
+    limits = _limits.resolve(o.limits)
+    s = setup(bridge, o, limits=limits)
     tr = load_train(train)
     if isinstance(tr, TrainSet):
         raise bad_value(
@@ -160,28 +119,11 @@ def simulate(
             f"{lm.name} histories are sampled at its time step: set steps_per_period instead",
         )
     t_stop = _end_time(t_end, (tr.length + s.bridge.span) / v[0], float(s.modes.f[0]))
-    fixed = lm.interaction and method == "fixed-step"
-    records = input_warnings(
-        s, [tr], v, n_modes=n_modes, fmax=fmax, fixed_steps=steps_per_period if fixed else None
-    )
+    fixed = lm.interaction and o.method == "fixed-step"
+    records = input_warnings(s, [tr], v, o, fixed_steps=fixed)
     if lm.interaction:
-        return _simulate_tbi(
-            s,
-            tr,
-            lm,
-            v,
-            zeta_add,
-            method,
-            convective,
-            sim_wheel_mass,
-            steps_per_period,
-            ivp_samples_per_period,
-            limits,
-            records,
-            t_stop,
-            (irr, contact_stiffness, unilateral_contact),
-        )
-    return _simulate_mf(s, tr, v, zeta_add, dt, t_stop, records)
+        return _simulate_tbi(s, tr, lm, v, o, (irr, limits, records, t_stop))
+    return _simulate_mf(s, tr, v, o.delta_zeta, dt, t_stop, records)
 
 
 def _end_time(t_end: float | None, t_pass: float, f1: float) -> float:
@@ -246,7 +188,7 @@ def _simulate_mf(
     s: Setup,
     tr: Train,
     v: FloatArray,
-    zeta_add: float,
+    delta_zeta: float,
     dt: float | None,
     t_end: float,
     records: list[dict],
@@ -275,7 +217,7 @@ def _simulate_mf(
         acceleration=s.phi_obs @ qdd,
         peak_displacement_obs=_point_peaks(pk.displacement, pk.displacement_time, s.x_obs),
         peak_acceleration_obs=_point_peaks(pk.acceleration, pk.acceleration_time, s.x_obs),
-        info=run_info(s, zeta_add, dt=dt, t_pass=t_pass, warnings=records),
+        info=run_info(s, delta_zeta, dt=dt, t_pass=t_pass, warnings=records),
     )
 
 
@@ -308,30 +250,21 @@ _TIME_ROWS = ("q", "qdd", "contact", "y", "ydd")
 
 
 def _simulate_tbi(
-    s: Setup,
-    tr: Train,
-    lm: LoadModel,
-    v: FloatArray,
-    zeta_add: float,
-    method: str,
-    convective: bool,
-    sim_wheel_mass: bool,
-    steps_per_period: float,
-    ivp_spp: float = 60.0,
-    limits: _limits.Limits | None = None,
-    records: list[dict] | None = None,
-    t_end: float | None = None,
-    track: tuple = (None, None, False),
+    s: Setup, tr: Train, lm: LoadModel, v: FloatArray, o: AnalysisOptions, run: tuple
 ) -> TimeResponse:
     """Interaction models: the coupled history (fixed-step or ivp) up to `t_end` (the bridge's
-    exact free vibration after the last wheel leaves) and its peaks."""
-    irr, k_contact, unilateral = track
-    pb = coupled_problem(s, tr, lm, convective, sim_wheel_mass, irr, k_contact, unilateral)
+    exact free vibration after the last wheel leaves) and its peaks; `run` is (irregularity,
+    limits, warning records, t_end)."""
+    irr, limits, records, t_end = run
+    k_contact, method = o.contact_stiffness, o.method
+    pb = coupled_problem(
+        s, tr, lm, o.convective, o.sim_wheel_mass, irr, k_contact, o.unilateral_contact
+    )
     if method == "ivp":
-        pk = pb.ivp(float(v[0]), s.phi_obs, samples_per_period=ivp_spp)
+        pk = pb.ivp(float(v[0]), s.phi_obs, samples_per_period=o.ivp_samples_per_period)
     else:
         pk = pb.fixed_step(
-            v, s.phi_obs, steps_per_period=steps_per_period, record=True, limits=limits
+            v, s.phi_obs, steps_per_period=o.steps_per_period, record=True, limits=limits
         )
     pk = on_deck(pk, v, s.lead)
     h = (
@@ -342,14 +275,14 @@ def _simulate_tbi(
     ok, msg, events = contact_loss(lm.name, tr.name, v, pk)
     info = run_info(
         s,
-        zeta_add,
+        o.delta_zeta,
         method=method,
         steps=int(pk.n_steps),
         dt=float(pk.dt[0]),
-        convective=convective,
+        convective=o.convective,
         vehicle_notes=pb.vs.notes,
         contact_loss=events,
-        warnings=[] if records is None else records,
+        warnings=records,
         **({"irregularity": describe(irr)} if irr is not None else {}),
         **({"contact_stiffness_N_per_m": k_contact} if k_contact else {}),
     )

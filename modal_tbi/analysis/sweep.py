@@ -9,6 +9,7 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 from functools import partial
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -16,9 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 from .. import _limits
 from ..bridges import Bridge
 from ..errors import AccuracyWarning, ContactLossWarning, SpeedRangeEdgeWarning, bad_value
-from ..excitation.profiles import Profile
 from ..excitation.track import NO_VEHICLE, Irregularity, as_irregularity, describe
-from ..modes.approach import DEFAULT_APPROACH_LENGTH
 from ..results import ModelSweep, RunInfo, SweepResult
 from ..solvers import _compiled as compiled_kernels
 from ..solvers.interaction.fixed_step import fixed_step_resources
@@ -28,10 +27,10 @@ from ..solvers.peaks import PeakResult
 from ..trains import Train, TrainSet
 from ..units import KMH_PER_MS
 from . import refine as refine_
+from .options import AnalysisOptions, resolve_options
 from .setup import (
     Setup,
     check_speeds,
-    check_steps,
     contact_loss,
     input_warnings,
     record_warning,
@@ -49,26 +48,8 @@ def sweep(
     train: Train | TrainSet | str | Path,
     speeds: ArrayLike,
     models: Sequence[str] = ("MF",),
-    *,
-    n_modes: int | None = None,
-    fmax: float | None = None,
-    zeta_add: float = 0.0,
-    points: ArrayLike | None = None,
-    deck_max: bool | str = False,
-    samples_per_period: float = 8.0,
-    workers: int | None = None,
-    convective: bool = True,
-    sim_wheel_mass: bool = True,
-    steps_per_period: float = 10.0,
-    limits: _limits.Limits | None = None,
-    refine: bool = False,
-    refine_threshold: float = refine_.THRESHOLD,
-    step_check: bool | None = None,
-    approach_length: float = DEFAULT_APPROACH_LENGTH,
-    rail_bending: bool = False,
-    irregularity: Irregularity | Profile | str | Path | None = None,
-    lead_in: float | None = None,
-    contact_stiffness: float | None = None,
+    options: AnalysisOptions | None = None,
+    **option_fields: Any,
 ) -> SweepResult:
     """Peak deck acceleration and displacement per speed (and per train for a set).
 
@@ -81,76 +62,22 @@ def sweep(
     speeds : array_like
         Speeds [m/s].
     models : sequence of str
-        Load models (``"MF"``).
-    n_modes, fmax, zeta_add, points
-        As in `simulate`.
-    deck_max : bool or "envelope"
-        True: the maximum at every point of a `DECK_POINTS` grid along the deck (and `points`),
-        each searched (about as costly as that many single-point sweeps).  ``"envelope"``: the
-        maximum over that grid and where it is, for the cost of a few points: moving-force
-        grid points far below the deck maximum are pruned and hold NaN (not searched); the
-        maximum over the deck is the same as with True (`solvers.peaks.peaks`, ``envelope``);
-        `points` are searched in full.
-    samples_per_period : float
-        Sampling of the refined intervals of the peak search (see `moving_forces.peaks`).
-    workers : int, optional
-        Threads over trains (default: up to the number of CPUs, at most 4).
-    convective, sim_wheel_mass, steps_per_period
-        Interaction models, as in `simulate` (the fixed-step path is used for sweeps).
-    limits : Limits, optional
-        Resource limits (default: `modal_tbi._limits`, or the environment variables
-        ``MODAL_TBI_MAX_MEMORY_GIB`` / ``MODAL_TBI_MAX_EVALUATIONS``): a sweep estimated to
-        need more memory or work is refused before it starts.
-    refine : bool
-        Locate every local maximum over speed between the grid speeds (per train, quantity
-        and output point, the deck grid's maximum as one curve; resonance speeds d f_n / k the
-        grid shows only as a shoulder included) to `refine.SPEED_TOL_KMH` (0.01 km/h) or a
-        relative `refine.PEAK_RTOL` (1e-4), by a batched derivative-free search with the same
-        solver (`modal_tbi.analysis.refine`).  `SweepResult.peak`, `critical_speed` and the
-        JSON peaks are then the refined values; the grid arrays are unchanged.
-    refine_threshold : float
-        The local maxima refined: those that may reach this fraction of their curve's grid
-        maximum (grid value plus its rise over the lower neighbour; default 0.9); 0 refines
-        every local maximum.
-    approach_length : float
-        Where a mode moves a deck end (phi(0) != 0): characteristic length [m] of the track
-        approach that carries the wheels continuously from the embankment onto the deck (rails
-        on an elastic foundation hinged to the deck end; `modal_tbi.modes.approach`); default
-        0.845 m (two 60E1 rails on 100 MN/m^2, the modulus an assumption); 0: the wheel path
-        jumps onto the deck (no approach).  Decks whose ends do not move are unaffected.
-        With `rail_bending` it is the rails' characteristic length on every deck (> 0).
-    rail_bending : bool
-        Run the wheels (and the moving forces) on the rails instead of the deck: the rails
-        bend as a beam of characteristic length `approach_length` on an elastic layer over
-        the deck and the embankments (`modal_tbi.modes.rail`), so the wheel path has no kink
-        at the deck ends and joints, and the rails spread each axle load over the deck.  With
-        `contact_stiffness` this is the smooth rail path that makes the deck acceleration of a
-        whole train converge with the stiffness.  Replaces the approach model.  Default: off.
-    irregularity : Irregularity, Profile or profile file, optional
-        Track profile r(x) (deck coordinates, positive downward) that every wheel of the
-        interaction models follows, on the deck and on the rigid track ahead of it
-        (`modal_tbi.excitation`); moving forces beside them stay the smooth-track baseline (a
-        profile needs a vehicle; MF alone with a profile is an error).  Default: smooth
-        track.
-    lead_in : float, optional
-        Track run ahead of the deck over the profile before the first axle reaches it [m]
-        (default `excitation.track.DEFAULT_LEAD_IN`, 100 m).
-    contact_stiffness : float, optional
-        Interaction models: a linear wheel–rail spring [N/m per axle] under every wheel
-        instead of wheels kept on the rail (`solvers.interaction.contact`; e.g.
-        `hertz_stiffness` of the axle load).  Bilateral.  Use it with `rail_bending`: on the
-        deck-only path the kink at the deck ends rings the wheels, and for whole trains the
-        deck acceleration does not converge with the stiffness (the module says why).
-        Default: none (the wheels follow the rail).
-    step_check : bool, optional
-        Interaction models: estimate the time-step error a posteriori by rerunning, per
-        train, the lowest speed (the coarsest step in time) and the speeds of the largest
-        acceleration and displacement with half the step; the relative changes of the peaks
-        are in ``info.extra["step_check"]``, and an `AccuracyWarning` is issued when one
-        exceeds `STEP_CHECK_RTOL` (0.5 %).  Costs a few speeds at twice the steps: a few
-        per cent of a sweep with the compiled kernel, as much as the sweep itself on the numpy
-        loop (whose cost per step hardly depends on the number of speeds).  Default: on with
-        the compiled kernel, off (and said so in the info) without.
+        Vehicle models (``"MF"``, ``"MM"``, ``"QC"``, ``"SIM"``, ``"RB1"``, ``"RB2"``).
+    options : AnalysisOptions, optional
+        Modes, damping, output points, interaction, track, refinement, step-check, worker and
+        resource settings (`modal_tbi.AnalysisOptions`; defaults there).  A sweep runs the
+        interaction models on the fixed-step path (`method` is not used), batched over the
+        speeds; ``deck_max=True`` searches every point of the deck grid (about as costly as
+        that many single-point sweeps), ``"envelope"`` only what can be the deck maximum.
+        With `refine`, `SweepResult.peak`, `critical_speed` and the JSON peaks are the refined
+        values; the grid arrays are unchanged.  With `step_check` (default: on with the
+        compiled kernel) the relative changes of the peaks when the step is halved are in
+        ``info.extra["step_check"]``, and an `AccuracyWarning` is issued when one exceeds
+        `STEP_CHECK_RTOL` (0.5 %).  Moving forces beside interaction models stay the
+        smooth-track baseline of an `irregularity` (MF alone with a profile is an error).
+    **option_fields
+        Fields of `AnalysisOptions` given as keywords (``sweep(b, t, v, refine=True)``): they
+        replace those of `options`.
 
     Returns
     -------
@@ -158,39 +85,29 @@ def sweep(
         Warnings (`AccuracyWarning`, `PlausibilityWarning`, `SpeedRangeEdgeWarning`) are
         also recorded in ``info.extra["warnings"]``.
     """
-    lms, irr = _models_and_profile(models, irregularity, lead_in, contact_stiffness)
-    limits = _limits.resolve(limits)
-    where = dict(limits=limits, approach_length=approach_length, rail_bending=rail_bending)
-    s = setup(bridge, n_modes, fmax, zeta_add, points, deck_max, **where)
+    o = resolve_options(options, option_fields, "sweep")
+    lms, irr = _models_and_profile(models, o.irregularity, o.lead_in, o.contact_stiffness)
+    limits = _limits.resolve(o.limits)
+    s = setup(bridge, o, limits=limits)
     name, trains = train_list(train)
     v = check_speeds(speeds)
-    check_steps(steps_per_period)
-    _check_refine(refine, refine_threshold)
-    step_check, skipped_check = _resolve_step_check(step_check)
-    if samples_per_period < 4:
-        raise bad_value("samples_per_period", samples_per_period, "use at least 4")
-    n_workers = workers or min(4, os.cpu_count() or 1)
-    tbi = (convective, sim_wheel_mass, irr, contact_stiffness)
-    _check_resources(s, lms, trains, v, n_workers, steps_per_period, limits, tbi)
-    records = input_warnings(
-        s,
-        trains,
-        v,
-        n_modes=n_modes,
-        fmax=fmax,
-        fixed_steps=steps_per_period if any(lm.interaction for lm in lms) else None,
-    )
+    step_check, skipped_check = _resolve_step_check(o.step_check)
+    n_workers = o.workers or min(4, os.cpu_count() or 1)
+    tbi = (o.convective, o.sim_wheel_mass, irr, o.contact_stiffness)
+    _check_resources(s, lms, trains, v, n_workers, o.steps_per_period, limits, tbi)
+    records = input_warnings(s, trains, v, o, fixed_steps=any(lm.interaction for lm in lms))
     options = dict(
-        samples_per_period=samples_per_period,
-        convective=convective,
-        sim_wheel_mass=sim_wheel_mass,
-        steps_per_period=steps_per_period,
+        samples_per_period=o.samples_per_period,
+        convective=o.convective,
+        sim_wheel_mass=o.sim_wheel_mass,
+        steps_per_period=o.steps_per_period,
         n_workers=n_workers,
         limits=limits,
         irregularity=irr,
-        contact_stiffness=contact_stiffness,
+        contact_stiffness=o.contact_stiffness,
     )
-    one = partial(_job, s, v, options, refine_threshold if refine else None, bool(step_check))
+    threshold = o.refine_threshold if o.refine else None
+    one = partial(_job, s, v, options, threshold, bool(step_check))
     jobs = [(lm, tr) for lm in lms for tr in trains]
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", ContactLossWarning)
@@ -209,21 +126,21 @@ def sweep(
         if message:
             messages.append(message)
     _edge_warnings(records, results, v)
-    checks = _step_check_info(lms, out, len(trains), steps_per_period, records)
+    checks = _step_check_info(lms, out, len(trains), o.steps_per_period, records)
     if skipped_check and any(lm.interaction for lm in lms):
         checks = {"skipped": _SKIPPED_CHECK}
     info = run_info(
         s,
-        zeta_add,
-        samples_per_period=samples_per_period,
-        steps_per_period=steps_per_period,
-        convective=convective,
+        o.delta_zeta,
+        samples_per_period=o.samples_per_period,
+        steps_per_period=o.steps_per_period,
+        convective=o.convective,
         warnings=records,
         **({"deck_max": "envelope"} if s.envelope is not None else {}),
-        **({"refine": _refine_info(out, refine_threshold)} if refine else {}),
+        **({"refine": _refine_info(out, o.refine_threshold)} if o.refine else {}),
         **({"step_check": checks} if checks else {}),
         **({"irregularity": describe(irr)} if irr is not None else {}),
-        **({"contact_stiffness_N_per_m": contact_stiffness} if contact_stiffness else {}),
+        **({"contact_stiffness_N_per_m": o.contact_stiffness} if o.contact_stiffness else {}),
     )
     if messages:
         info = RunInfo(**{**info.to_dict(), "success": False, "message": "; ".join(messages)})
@@ -243,6 +160,8 @@ def _models_and_profile(
 ) -> tuple[list[LoadModel], Irregularity | None]:
     """The load models and the track profile of a sweep (a profile or a contact spring needs
     a vehicle)."""
+    if isinstance(models, str):
+        raise bad_value("models", models, f"give a sequence of model names, e.g. [{models!r}]")
     lms = [get_load_model(m) for m in models]
     irr = as_irregularity(irregularity, lead_in)
     vehicle = irr is not None or contact_stiffness is not None
@@ -262,21 +181,10 @@ _SKIPPED_CHECK = (
 def _resolve_step_check(step_check: bool | None) -> tuple[bool, bool]:
     """(run the step check, skipped by default): the default runs it with the compiled
     kernel and skips it on the numpy loop."""
-    if step_check is not None and not isinstance(step_check, bool | np.bool_):
-        raise bad_value("step_check", step_check, "use True or False (default: automatic)")
     if step_check is None:
         run = compiled_kernels.default()
         return run, not run
     return bool(step_check), False
-
-
-def _check_refine(refine: bool, threshold: float) -> None:
-    if not isinstance(refine, bool | np.bool_):
-        raise bad_value("refine", refine, "use True or False")
-    if isinstance(threshold, bool) or not (
-        isinstance(threshold, int | float) and 0 <= threshold <= 1
-    ):
-        raise bad_value("refine_threshold", threshold, "give a fraction 0 ... 1 (default 0.9)")
 
 
 def _job(

@@ -156,12 +156,54 @@ def _wavelengths(text: str) -> tuple[float, float]:
     return lo, hi
 
 
-def _zeta_add(pct: float) -> float:
+def _delta_zeta_pct(pct: float) -> float:
     if not math.isfinite(pct) or pct < 0 or pct >= 50:
         raise bad_value(
-            "--zeta-add", pct, "give the additional damping in percent, 0 <= PCT < 50, e.g. 0.5"
+            "--delta-zeta", pct, "give the additional damping in percent, 0 <= PCT < 50, e.g. 0.5"
         )
     return pct / 100.0
+
+
+#: the shared flags of the analysis commands -> (AnalysisOptions field, text -> value): the one
+#: place where the command line becomes `AnalysisOptions` (each command has the flags its
+#: parser gave it; `modal_tbi.cli.parser` builds them from shared groups)
+_OPTION_FLAGS = {
+    "n_modes": ("n_modes", lambda x: x),
+    "fmax": ("fmax", lambda x: x),
+    "delta_zeta": ("delta_zeta", lambda x: _delta_zeta_pct(x)),
+    "points": ("points", lambda x: _points(x)),
+    "method": ("method", lambda x: x),
+    "no_convective": ("convective", lambda x: not x),
+    "no_sim_wheel_mass": ("sim_wheel_mass", lambda x: not x),
+    "steps_per_period": ("steps_per_period", lambda x: x),
+    "approach_length": ("approach_length", lambda x: x),
+    "profile": ("irregularity", lambda x: _profile(x)),
+    "lead_in": ("lead_in", lambda x: x),
+    "contact_stiffness": ("contact_stiffness", lambda x: x),
+    "rail_bending": ("rail_bending", lambda x: x),
+    "unilateral": ("unilateral_contact", lambda x: x),
+    "refine": ("refine", lambda x: x),
+    "workers": ("workers", lambda x: x),
+}
+
+
+def _options(a, **fixed):
+    """The `AnalysisOptions` of a command from the shared flags it has, and `fixed` fields."""
+    from ..analysis.options import AnalysisOptions
+
+    fields = {
+        name: convert(getattr(a, flag))
+        for flag, (name, convert) in _OPTION_FLAGS.items()
+        if hasattr(a, flag) and name not in fixed
+    }
+    return AnalysisOptions(**fields, **fixed)
+
+
+def _kmh(value: float, flag: str, fix: str) -> float:
+    """A positive speed given in km/h at `flag`, in m/s."""
+    if not (value > 0 and math.isfinite(value)):
+        raise bad_value(flag, value, fix)
+    return value * KMH
 
 
 def _cmd_bridges(a) -> int:
@@ -234,21 +276,7 @@ def _cmd_run(a) -> int:
         _check_source(a.train, "train"),
         a.speed * KMH,
         model=a.model,
-        n_modes=a.n_modes,
-        fmax=a.fmax,
-        zeta_add=_zeta_add(a.zeta_add),
-        points=_points(a.points),
-        deck_max=a.deck_max,
-        method=a.method,
-        convective=not a.no_convective,
-        sim_wheel_mass=not a.no_sim_wheel_mass,
-        steps_per_period=a.steps_per_period,
-        approach_length=a.approach_length,
-        irregularity=_profile(a.profile),
-        lead_in=a.lead_in,
-        contact_stiffness=a.contact_stiffness,
-        rail_bending=a.rail_bending,
-        unilateral_contact=a.unilateral,
+        options=_options(a, deck_max=a.deck_max),
     )
     if out:
         r.write(out)
@@ -289,20 +317,7 @@ def _cmd_sweep(a) -> int:
         _check_source(a.train, "train"),
         v,
         models=models,
-        n_modes=a.n_modes,
-        fmax=a.fmax,
-        zeta_add=_zeta_add(a.zeta_add),
-        points=_points(a.points),
-        deck_max="envelope" if a.deck_max else False,
-        convective=not a.no_convective,
-        sim_wheel_mass=not a.no_sim_wheel_mass,
-        steps_per_period=a.steps_per_period,
-        refine=a.refine,
-        approach_length=a.approach_length,
-        irregularity=_profile(a.profile),
-        lead_in=a.lead_in,
-        contact_stiffness=a.contact_stiffness,
-        rail_bending=a.rail_bending,
+        options=_options(a, deck_max="envelope" if a.deck_max else False),
     )
     if out:
         r.write(out)
@@ -582,36 +597,39 @@ def _train_list(text: str | None) -> list[str]:
 def _cmd_check(a) -> int:
     import shlex
 
-    from ..studies.check import check
+    from ..analysis.options import AnalysisOptions
+    from ..studies.check import CheckOptions, check
 
     report = _check_out(a.report, a.force, "--report", (".html", ".htm"))
     out = _check_out(a.out, a.force, "--out", (".json",))
-    r = check(
-        _check_source(a.bridge, "bridge"),
-        a.line_speed,
+    design = CheckOptions(
         track=a.track,
         trains=[_check_source(t, "train") for t in _train_list(a.trains)],
-        tbi=_names(a.tbi),
+        vehicle_models=_names(a.tbi),
         bridge_type=a.bridge_type,
         maintenance=a.maintenance,
         load_models=_names(a.load_models) if a.load_models is not None else None,
-        delta_zeta_percent=a.delta_zeta,
+        delta_zeta=None if a.delta_zeta is None else _delta_zeta_pct(a.delta_zeta),
         mass_factors=_factors(a.mass_factors, "--mass-factors"),
         stiffness_factors=_factors(a.stiffness_factors, "--stiffness-factors"),
         sections=_points(a.sections),
-        torsion_frequency_hz=a.torsion_frequency,
-        annex_f_limit_m=a.annex_f_limit,
-        determinant_length_m=a.determinant_length,
+        torsion_frequency=a.torsion_frequency,
+        annex_f_limit=a.annex_f_limit,
+        determinant_length=a.determinant_length,
         force_dynamic=a.force_dynamic,
         sleepers=a.sleepers,
         alpha=a.alpha,
         comfort_level=a.comfort,
-        speed_step_kmh=a.speed_step,
-        v_min_kmh=a.v_min,
-        refine=not a.no_refine,
-        end_rotation_limit_rad=a.end_rotation_limit,
+        speed_step=_kmh(a.speed_step, "--speed-step", "give the speed step in km/h, e.g. 1"),
+        v_min=_kmh(a.v_min, "--v-min", "give the lowest check speed in km/h (EN: 144)"),
+        end_rotation_limit=a.end_rotation_limit,
         fit_delta_zeta=a.fit_delta_zeta,
-        workers=a.workers,
+    )
+    r = check(
+        _check_source(a.bridge, "bridge"),
+        _kmh(a.line_speed, "--line-speed", "give the maximum line speed in km/h"),
+        design,
+        AnalysisOptions(refine=not a.no_refine, workers=a.workers),
         command=shlex.join(["modal-tbi", *a.argv]),
     )
     doc = r.to_dict()
@@ -650,7 +668,7 @@ def _cmd_check(a) -> int:
 
 
 def _cmd_monte_carlo(a) -> int:
-    from ..studies.monte_carlo import monte_carlo
+    from ..studies.monte_carlo import MonteCarloOptions, monte_carlo
 
     out = _check_out(a.out, a.force, "--out", (".json", ".npz"))
     plot = _check_out(a.plot, a.force, "--plot")
@@ -663,24 +681,17 @@ def _cmd_monte_carlo(a) -> int:
         spectrum=a.spectrum,
         n_realisations=a.realisations,
         seed=a.seed,
-        wavelengths=_wavelengths(a.wavelengths),
-        n_waves=a.n_waves,
-        **({} if a.lead_in is None else {"lead_in": a.lead_in}),
-        points=_points(a.points),
-        n_modes=a.n_modes,
-        fmax=a.fmax,
-        zeta_add=_zeta_add(a.zeta_add),
-        steps_per_period=a.steps_per_period,
-        contact_stiffness=a.contact_stiffness,
-        rail_bending=a.rail_bending,
-        approach_length=a.approach_length,
-        fractile=a.fractile,
-        confidence=a.confidence,
-        maintenance=a.maintenance,
-        executor=a.scheduler,
-        workers=a.workers,
-        checkpoint=a.checkpoint,
-        progress=_progress(a),
+        study=MonteCarloOptions(
+            wavelengths=_wavelengths(a.wavelengths),
+            n_waves=a.n_waves,
+            fractile=a.fractile,
+            confidence=a.confidence,
+            maintenance=a.maintenance,
+            executor=a.scheduler,
+            checkpoint=a.checkpoint,
+            progress=_progress(a),
+        ),
+        options=_options(a),
     )
     if out:
         r.write(out)
@@ -717,7 +728,7 @@ def _print_monte_carlo(r) -> None:
             f"[{st.mean_low[i]:.4g}, {st.mean_high[i]:.4g}], std {st.std[i]:.3g}, "
             f"{100 * st.p:g} % fractile {st.fractile[i]:.4g} {unit} at {kmh[i]:g} km/h"
         )
-    chk = r.phi2_check()
+    chk = r.phi_double_prime_check()
     if chk["conservative"] is None:
         print("  EN 1991-2 Annex C: no comparison for a series of decks (no one L_Phi)")
         return

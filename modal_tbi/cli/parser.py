@@ -9,7 +9,7 @@ import argparse
 import math
 
 from .._version import __version__
-from ..analysis.setup import TBI_METHODS
+from ..analysis.options import MAX_WORKERS, TBI_METHODS
 from ..analysis.speeds import FREIGHT_SPEED_BAND_KMH
 from ..codes.erri_d214 import SPEED_BAND_KMH
 from ..errors import InvalidModelError
@@ -62,10 +62,6 @@ def _positive_int(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"{text!r} is invalid: give a whole number >= 1, e.g. 2")
     return value
-
-
-MAX_WORKERS = 256
-"""Most local worker processes one command starts (beyond: a dask scheduler)."""
 
 
 def _workers(text: str) -> int:
@@ -128,7 +124,7 @@ def _worker_args(p: argparse.ArgumentParser) -> None:
 
 def _damping_points_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
-        "--zeta-add", type=float, default=0.0, metavar="PCT", help="additional damping [%%]"
+        "--delta-zeta", type=float, default=0.0, metavar="PCT", help="additional damping [%%]"
     )
     p.add_argument("--points", metavar="X1,X2,...", help="output points [m] (default: midspan)")
 

@@ -211,14 +211,14 @@ def determinant_length(spans: Sequence[float], continuous: bool = False) -> floa
     return max(k * float(np.mean(L)), max(L))
 
 
-def dynamic_factor_phi2(determinant_length_m: float) -> float:
+def dynamic_factor_Phi2(determinant_length_m: float) -> float:
     """Dynamic factor for carefully maintained track, EN 1991-2 eq. (6.4), 6.4.5.2(2):
     Phi2 = 1.44 / (sqrt(L_Phi) - 0.2) + 0.82, within [1.00, 1.67]."""
     root = np.sqrt(_span(determinant_length_m))
     return float(np.clip(1.44 / (root - 0.2) + 0.82, 1.0, 1.67)) if root > 0.2 else 1.67
 
 
-def dynamic_factor_phi3(determinant_length_m: float) -> float:
+def dynamic_factor_Phi3(determinant_length_m: float) -> float:
     """Dynamic factor for standard maintenance, EN 1991-2 eq. (6.5), 6.4.5.2(2):
     Phi3 = 2.16 / (sqrt(L_Phi) - 0.2) + 0.73, within [1.00, 2.00]."""
     root = np.sqrt(_span(determinant_length_m))
@@ -414,7 +414,7 @@ def maintenance_factors(determinant_length_m: float, maintenance: str = "careful
     """``(Phi, phi''-weight)`` for the track maintenance: carefully maintained track Phi2 and
     1 + phi' + phi''/2; standard maintenance Phi3 and 1 + phi' + phi'' (6.4.5.2, Annex C)."""
     if maintenance == "careful":
-        return dynamic_factor_phi2(determinant_length_m), 0.5
+        return dynamic_factor_Phi2(determinant_length_m), 0.5
     if maintenance == "standard":
-        return dynamic_factor_phi3(determinant_length_m), 1.0
+        return dynamic_factor_Phi3(determinant_length_m), 1.0
     raise bad_value("maintenance", maintenance, "use 'careful' (Phi2) or 'standard' (Phi3)")

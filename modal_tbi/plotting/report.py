@@ -150,7 +150,7 @@ def _dynamic_parts(d: dict, result) -> list[str]:
         _table(
             d["effects"],
             ["quantity", "variant", "load_model", "x_m", "unit", "design", "Phi_LM71"]
-            + ["utilisation", "phi_dyn", "phi2", "train", "speed_kmh"],
+            + ["utilisation", "phi_dyn", "phi_double_prime", "train", "speed_kmh"],
         ),
         "<h2>Cases</h2>",
         _table(

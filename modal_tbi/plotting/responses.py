@@ -88,7 +88,7 @@ def plot_sweep(
 def _run_summary(info) -> str:
     """Damping (with the additional part) and the mode set of a run, for titles."""
     z = 100 * info.damping_ratio[0] if info.damping_ratio else float("nan")
-    za = 100 * info.zeta_add
+    za = 100 * info.delta_zeta
     damping = f"ζ = {z:.3g} %" + (f" (incl. Δζ = {za:.3g} %)" if za > 0 else "")
     return f"{damping}, {info.n_modes} modes up to {info.f_max_hz:.1f} Hz"
 

@@ -28,7 +28,7 @@ class LoadEffects:
     train_names : tuple of str
     speed : (n_v,) [m/s]
     sections : (n_s,) [m]
-    method : str
+    summation : str
         ``"mode-acceleration"`` (static part exact, modes for the dynamic part) or
         ``"modal"`` (plain modal summation).
     moment, shear : (n_trains, n_v, n_s)
@@ -50,7 +50,7 @@ class LoadEffects:
     train_names: tuple[str, ...]
     speed: FloatArray
     sections: FloatArray
-    method: str
+    summation: str
     moment: FloatArray
     shear: FloatArray
     moment_static: FloatArray
@@ -79,7 +79,7 @@ class LoadEffects:
         out: dict[str, Any] = {
             "bridge": self.bridge,
             "train": self.train,
-            "method": self.method,
+            "summation": self.summation,
             "n_modes": self.n_modes,
             "sections_m": self.sections.tolist(),
             "speeds_kmh": [round(float(v) * KMH_PER_MS, 9) for v in self.speed],

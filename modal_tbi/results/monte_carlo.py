@@ -41,7 +41,7 @@ class MonteCarloResult:
     smooth : dict   quantity -> (n_v,) the same run on smooth track
     static_displacement : float   largest static deflection at the output points under the
         train [m] (the reference of the irregularity allowance phi'')
-    phi2 : (n_v,)   EN 1991-2 Annex C phi'' of the deck at each speed
+    phi_double_prime : (n_v,)   EN 1991-2 Annex C phi'' of the deck at each speed
     info : dict   run metadata (profile band, lead-in, modes, confidence, fractile, ...)
     """
 
@@ -54,7 +54,7 @@ class MonteCarloResult:
     samples: dict[str, FloatArray]
     smooth: dict[str, FloatArray]
     static_displacement: float
-    phi2: FloatArray
+    phi_double_prime: FloatArray
     info: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -93,14 +93,14 @@ class MonteCarloResult:
         st = self.statistics("displacement")
         return (st.fractile - self.smooth["displacement"]) / self.static_displacement
 
-    def phi2_check(self, weight: float | None = None) -> dict[str, Any]:
+    def phi_double_prime_check(self, weight: float | None = None) -> dict[str, Any]:
         """The Annex C allowance against the simulation: ``weight * phi''`` (default the
         study's: 0.5 for carefully maintained track, 1 for standard maintenance) beside the
         simulated increase, at every speed, and whether the allowance covers it (None for a
         series of decks, which has no one determinant length)."""
-        w = self.info.get("phi2_weight", 0.5) if weight is None else float(weight)
+        w = self.info.get("phi_double_prime_weight", 0.5) if weight is None else float(weight)
         sim = self.irregularity_increase()
-        allowance = w * self.phi2
+        allowance = w * self.phi_double_prime
         if not np.all(np.isfinite(allowance)):  # a series of decks: no one L_Phi
             return {
                 "weight": w,
@@ -128,7 +128,7 @@ class MonteCarloResult:
             "n_realisations": self.n_realisations,
             "speeds_kmh": (self.speed * KMH_PER_MS).tolist(),
             "static_displacement_m": self.static_displacement,
-            "phi2": self.phi2.tolist(),
+            "phi_double_prime": self.phi_double_prime.tolist(),
             "quantities": {},
         }
         for q in self.samples:
@@ -139,8 +139,8 @@ class MonteCarloResult:
                 "samples": self.samples[q].tolist(),
                 **st.to_dict(),
             }
-        chk = self.phi2_check()
-        doc["phi2_check"] = {k: np.asarray(v).tolist() for k, v in chk.items()}
+        chk = self.phi_double_prime_check()
+        doc["phi_double_prime_check"] = {k: np.asarray(v).tolist() for k, v in chk.items()}
         doc["info"] = self.info
         return doc
 

@@ -103,7 +103,7 @@ class RunInfo:
         Highest natural frequency included [Hz].
     damping_ratio : tuple of float
         Modal damping ratios used, additional damping included [-].
-    zeta_add : float
+    delta_zeta : float
         Additional damping added to every mode [-].
     success : bool
         False if the result is outside the model's assumptions.
@@ -117,7 +117,7 @@ class RunInfo:
     n_modes: int
     f_max_hz: float
     damping_ratio: tuple[float, ...]
-    zeta_add: float
+    delta_zeta: float
     success: bool = True
     message: str = "ok"
     version: str = ""
@@ -746,7 +746,7 @@ def _info_doc(info: RunInfo) -> dict[str, Any]:
         "n_modes": info.n_modes,
         "f_max_hz": round(info.f_max_hz, 6),
         "damping_percent": [round(100 * z, 9) for z in info.damping_ratio],
-        "zeta_add_percent": round(100 * info.zeta_add, 9),
+        "delta_zeta_percent": round(100 * info.delta_zeta, 9),
         "success": info.success,
         "message": info.message,
         "warnings": list(info.extra.get("warnings", [])),
@@ -781,7 +781,7 @@ META_COLUMNS = (
     "n_modes",
     "f_max_hz",
     "damping_percent",
-    "zeta_add_percent",
+    "delta_zeta_percent",
     "success",
     "message",
     "warnings",
@@ -804,7 +804,7 @@ def _meta_columns(
         str(doc["n_modes"]),
         f"{doc['f_max_hz']:.6g}",
         ";".join(f"{z:.6g}" for z in doc["damping_percent"]),
-        f"{doc['zeta_add_percent']:.6g}",
+        f"{doc['delta_zeta_percent']:.6g}",
         str(doc["success"]).lower(),
         doc["message"],
         " | ".join(

@@ -28,11 +28,12 @@ result's `notes`.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings
-from collections.abc import Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from scipy import optimize
@@ -40,6 +41,8 @@ from scipy import optimize
 from .._version import __version__
 from ..analysis import load_effects, sweep
 from ..analysis.load_effects import lm71_static
+from ..analysis.options import AnalysisOptions, resolve_options
+from ..analysis.setup import MAX_PLAUSIBLE_SPEED
 from ..bridges import (
     Bridge,
     ContinuousBeam,
@@ -61,54 +64,24 @@ from .damping_fit import fit_additional_damping
 TRACKS = {"ballasted": a2.ACC_LIMIT_BALLASTED, "direct-fastening": a2.ACC_LIMIT_DIRECT_FASTENED}
 #: interaction models with a car body (the comfort check b_v needs one)
 BODY_MODELS = ("QC", "RB1", "RB2")
-#: lowest speed of the dynamic check, EN 1991-2 6.4.6.2(1) [km/h] (40 m/s)
-V_MIN_KMH = 40.0 * KMH_PER_MS
+#: lowest speed of the dynamic check, EN 1991-2 6.4.6.2(1) [m/s]
+V_MIN = 40.0
 #: points of the deck along which the LM71 deflection is searched
 _DEFLECTION_POINTS = 21
 
 
-# long function: the check's inputs, each validated where it enters, in the order of the steps
-def check(
-    bridge: Bridge | str | Path,
-    line_speed_kmh: float,
-    *,
-    track: str = "ballasted",
-    trains: Sequence[Train | TrainSet | str | Path] = (),
-    tbi: Sequence[str] = (),
-    bridge_type: str | None = None,
-    maintenance: str = "careful",
-    load_models: Sequence[str] | None = None,
-    delta_zeta_percent: float | None = None,
-    mass_factors: Sequence[float] = (1.0,),
-    stiffness_factors: Sequence[float] = (1.0,),
-    sections: Sequence[float] | None = None,
-    torsion_frequency_hz: float | None = None,
-    annex_f_limit_m: float | None = None,
-    determinant_length_m: float | None = None,
-    force_dynamic: bool = False,
-    sleepers: float | None = None,
-    alpha: float = 1.0,
-    comfort_level: str = "very good",
-    speed_step_kmh: float = 1.0,
-    v_min_kmh: float = V_MIN_KMH,
-    refine: bool = True,
-    end_rotation_limit_rad: float | None = None,
-    fit_delta_zeta: str | None = None,
-    workers: int | None = None,
-    command: str = "",
-) -> CheckResult:
-    """The EN 1991-2 dynamic design check of `bridge` for a line speed (module docstring).
+@dataclass(frozen=True)
+class CheckOptions:
+    """The design inputs of `check` beside the analysis settings (`AnalysisOptions`).
 
     Parameters
     ----------
-    bridge : bridge object, catalogue name or TOML path
-    line_speed_kmh : float
-        Maximum line speed V [km/h].
     track : {"ballasted", "direct-fastening"}
         Deck acceleration limit 3.5 / 5 m/s^2 (EN 1990 A2.4.4.2.1).
     trains : sequence of train names, files or objects
-        Real trains to check besides the HSLM (each with MF, and with `tbi` where it has data).
-    tbi : sequence of str
+        Real trains to check besides the HSLM (each with moving forces, and with
+        `vehicle_models` where it has vehicle data).
+    vehicle_models : sequence of str
         Interaction models to run for the real trains with vehicle data (e.g. ``["RB2"]``).
     bridge_type : str, optional
         For Table 6.6 damping (``steel-composite``, ``prestressed-concrete``,
@@ -117,40 +90,176 @@ def check(
         Track maintenance: Phi2 with phi''/2, or Phi3 with phi''.
     load_models : sequence of str, optional
         Override Table 6.4: any of ``"HSLM-A"``, ``"HSLM-B"`` (real trains go in `trains`).
-    delta_zeta_percent : float, optional
-        Additional damping [%] for the MF runs; None: eq. (6.13) for a simply supported span.
+    delta_zeta : float, optional
+        Additional damping Delta zeta of the moving-force runs [-] (fraction: 0.005 = 0.5 %);
+        None: eq. (6.13) for a simply supported span.
     mass_factors, stiffness_factors : sequence of float
         Variants of the deck's mass per length and EI (6.4.6.3.2); all combinations are run.
     sections : sequence of float, optional
         Sections for moments and deflections [m] (default midspan).
-    torsion_frequency_hz, annex_f_limit_m, determinant_length_m
-        Flow-chart inputs: n_T [Hz], (v/n0)_lim of Annex F [m], L_Phi [m] (default Table 6.2).
+    torsion_frequency : float, optional
+        First torsional frequency n_T [Hz] (flow chart).
+    annex_f_limit : float, optional
+        (v/n0)_lim of Annex F [m] (flow chart).
+    determinant_length : float, optional
+        L_Phi [m] (default Table 6.2).
     force_dynamic : bool
         Run the dynamic analysis even where the flow chart does not require it.
     sleepers : float, optional
-        Sleeper spacing [m]: spread every axle load of the MF and LM71 load models over three
+        Sleeper spacing [m]: spread every axle load of the moving forces and LM71 over three
         sleepers (6.3.6.1).
     alpha : float
         Classification factor of LM71 in the design comparison (6.3.2(3)); the deflection
         limits use alpha = 1 (A2.4.4.2.3).
     comfort_level : {"very good", "good", "acceptable"}
         b_v = 1.0 / 1.3 / 2.0 m/s^2 (A2.4.4.3.1).
-    speed_step_kmh, v_min_kmh : float
-        The speed grid [km/h] (6.4.6.2: from 40 m/s).
-    refine : bool
-        Refine every local maximum in speed (default).
-    end_rotation_limit_rad : float, optional
+    speed_step : float
+        Step of the speed grid [m/s] (default 1 km/h).
+    v_min : float
+        Lowest check speed [m/s] (6.4.6.2: 40 m/s).
+    end_rotation_limit : float, optional
         A limit for the end rotation [rad]; None: reported without one.
     fit_delta_zeta : str, optional
-        An interaction model (e.g. ``"SIM"``): Delta zeta of the MF runs fitted against it
-        (`fit_additional_damping`, highest peak over the check's speeds) with the first of
-        `trains` that has vehicle data, instead of eq. (6.13); a negative or undefined fit
-        (no resonance in the range) gives 0.
-    workers : int, optional
-        Parallel workers of the sweeps.
+        An interaction model (e.g. ``"SIM"``): Delta zeta of the moving-force runs fitted
+        against it (`fit_additional_damping`, highest peak over the check's speeds) with the
+        first of `trains` that has vehicle data, instead of eq. (6.13); a negative or
+        undefined fit (no resonance in the range) gives 0.
+    """
+
+    track: str = "ballasted"
+    trains: tuple = ()
+    vehicle_models: tuple[str, ...] = ()
+    bridge_type: str | None = None
+    maintenance: str = "careful"
+    load_models: tuple[str, ...] | None = None
+    delta_zeta: float | None = None
+    mass_factors: tuple[float, ...] = (1.0,)
+    stiffness_factors: tuple[float, ...] = (1.0,)
+    sections: tuple[float, ...] | None = None
+    torsion_frequency: float | None = None
+    annex_f_limit: float | None = None
+    determinant_length: float | None = None
+    force_dynamic: bool = False
+    sleepers: float | None = None
+    alpha: float = 1.0
+    comfort_level: str = "very good"
+    speed_step: float = KMH
+    v_min: float = V_MIN
+    end_rotation_limit: float | None = None
+    fit_delta_zeta: str | None = None
+
+    def __post_init__(self) -> None:
+        for name in (
+            "trains",
+            "vehicle_models",
+            "load_models",
+            "mass_factors",
+            "stiffness_factors",
+            "sections",
+        ):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            if isinstance(value, str | Path | Train | TrainSet):
+                raise bad_value(name, value, f"give a sequence, e.g. [{value!r}]")
+            object.__setattr__(self, name, tuple(value))
+        if not isinstance(self.force_dynamic, bool):
+            raise bad_value("force_dynamic", self.force_dynamic, "use True or False")
+
+
+_CHECK_FIELDS = tuple(f.name for f in dataclasses.fields(CheckOptions))
+#: the analysis settings the check takes (the rest follow EN 1991-2: modes, output points)
+_ANALYSIS_FIELDS = ("refine", "workers")
+#: the check refines every maximum in speed unless told not to
+CHECK_ANALYSIS = AnalysisOptions(refine=True)
+
+
+def _check_inputs(design, options, fields) -> tuple[CheckOptions, AnalysisOptions]:
+    """The design inputs and the analysis settings of a check, keyword `fields` routed by
+    name; analysis settings the check does not take are refused."""
+    mine = {k: v for k, v in fields.items() if k in _CHECK_FIELDS}
+    rest = {k: v for k, v in fields.items() if k not in _CHECK_FIELDS}
+    d = design if design is not None else CheckOptions()
+    if not isinstance(d, CheckOptions):
+        raise bad_value("design", type(d).__name__, "give a CheckOptions(...) or None")
+    d = dataclasses.replace(d, **mine) if mine else d
+    o = resolve_options(CHECK_ANALYSIS if options is None else options, rest, "check")
+    for f in dataclasses.fields(AnalysisOptions):
+        if f.name not in _ANALYSIS_FIELDS and getattr(o, f.name) != getattr(CHECK_ANALYSIS, f.name):
+            raise bad_value(
+                f.name,
+                getattr(o, f.name),
+                "the design check sets it by EN 1991-2 (modes by the mode rule, the whole deck, "
+                f"moving forces and the given vehicle models): it takes only "
+                f"{' and '.join(_ANALYSIS_FIELDS)} of AnalysisOptions",
+            )
+    return d, o
+
+
+def _kmh(name: str, speed, fix: str) -> float:
+    """A positive speed [m/s] as km/h, rounded to 1e-9 km/h (see `_line_speed_kmh`)."""
+    return round(_positive(name, speed, fix) * KMH_PER_MS, 9)
+
+
+def _line_speed_kmh(line_speed) -> float:
+    """The line speed [m/s] as km/h for the code rules (rounded to 1e-9 km/h, so that a speed
+    given in km/h and converted comes back as given); implausible speeds refused."""
+    v = _positive("line_speed", line_speed, "give the maximum line speed in m/s")
+    if v > MAX_PLAUSIBLE_SPEED:
+        raise bad_value(
+            "line_speed",
+            f"{v:g} m/s ({v * KMH_PER_MS:.4g} km/h)",
+            "the API takes m/s: pass the line speed in km/h x modal_tbi.units.KMH, e.g. "
+            f"{v:g} * KMH",
+        )
+    return round(v * KMH_PER_MS, 9)
+
+
+# long function: the check's inputs, each validated where it enters, in the order of the steps
+def check(
+    bridge: Bridge | str | Path,
+    line_speed: float,
+    design: CheckOptions | None = None,
+    options: AnalysisOptions | None = None,
+    *,
+    command: str = "",
+    **fields: Any,
+) -> CheckResult:
+    """The EN 1991-2 dynamic design check of `bridge` for a line speed (module docstring).
+
+    Parameters
+    ----------
+    bridge : bridge object, catalogue name or TOML path
+    line_speed : float
+        Maximum line speed V [m/s].
+    design : CheckOptions, optional
+        The design inputs (track, trains, damping class, maintenance, variants, flow-chart
+        inputs, limits, speed grid); defaults there.
+    options : AnalysisOptions, optional
+        Only `refine` (default True here: every local maximum refined in speed) and `workers`
+        (parallel workers of the sweeps); the rest is set by the code.
     command : str
         The command line that reproduces the check (for the report).
+    **fields
+        Fields of `CheckOptions` or of those two `AnalysisOptions` given as keywords.
     """
+    d, o = _check_inputs(design, options, fields)
+    line_speed_kmh = _line_speed_kmh(line_speed)
+    track, trains, tbi, bridge_type = d.track, d.trains, d.vehicle_models, d.bridge_type
+    maintenance, load_models, mass_factors = d.maintenance, d.load_models, d.mass_factors
+    stiffness_factors, sections, sleepers, alpha = (
+        d.stiffness_factors,
+        d.sections,
+        d.sleepers,
+        d.alpha,
+    )
+    torsion_frequency_hz, annex_f_limit_m = d.torsion_frequency, d.annex_f_limit
+    determinant_length_m, force_dynamic = d.determinant_length, d.force_dynamic
+    comfort_level, end_rotation_limit_rad = d.comfort_level, d.end_rotation_limit
+    fit_delta_zeta, refine, workers = d.fit_delta_zeta, o.refine, o.workers
+    delta_zeta_percent = None if d.delta_zeta is None else _percent(d.delta_zeta)
+    speed_step_kmh = _kmh("speed_step", d.speed_step, "give the speed step in m/s, e.g. 1 km/h")
+    v_min_kmh = _kmh("v_min", d.v_min, "give the lowest check speed in m/s (EN: 40 m/s)")
     br = load_bridge(bridge)
     if isinstance(br, ModalTable):
         raise bad_value(
@@ -167,14 +276,16 @@ def check(
             "the design check takes one structure: check each deck of the series (its "
             "deck-to-deck interaction effects are in sweep)",
         )
-    V = _positive("line_speed_kmh", line_speed_kmh, "give the maximum line speed in km/h")
+    V = line_speed_kmh
     if track not in TRACKS:
         raise bad_value("track", track, f"use one of {', '.join(TRACKS)}")
     if comfort_level not in a2.COMFORT_BV:
         raise bad_value("comfort_level", comfort_level, f"use one of {', '.join(a2.COMFORT_BV)}")
     for m in tbi:
         if m not in TBI_MODELS:
-            raise bad_value("tbi", m, f"use interaction models from {', '.join(TBI_MODELS)}")
+            raise bad_value(
+                "vehicle_models", m, f"use interaction models from {', '.join(TBI_MODELS)}"
+            )
     structure = _structure(br)
     spans = list(getattr(br, "spans", [br.span]))
     L = max(spans)  # the longest span: Figure 6.10, Table 6.4
@@ -220,8 +331,8 @@ def check(
         dynamic_analysis_run=run,
         decision=tuple(decision),
         L_Phi_m=L_phi,
-        Phi2=ec.dynamic_factor_phi2(L_phi),
-        Phi3=ec.dynamic_factor_phi3(L_phi),
+        Phi2=ec.dynamic_factor_Phi2(L_phi),
+        Phi3=ec.dynamic_factor_Phi3(L_phi),
         damping_percent=zeta_pct,
         delta_zeta_percent=dz_pct,
         version=__version__,
@@ -281,6 +392,16 @@ def check(
     )
 
 
+def _percent(fraction: float) -> float:
+    """A damping fraction as the percentage the rules take (checked like every fraction)."""
+    from .._validate import fraction as check_fraction
+
+    # rounded: a percentage typed at the command line comes back as typed
+    return round(
+        100.0 * check_fraction("delta_zeta", fraction, "0.005 for 0.5 %", "0.005 = 0.5 %"), 12
+    )
+
+
 def _positive(name: str, value, fix: str) -> float:
     try:
         x = float(value)
@@ -314,7 +435,7 @@ def _structure_notes(br, structure: str, L_phi_given) -> list[str]:
         if L_phi_given is None:
             notes.append(
                 "L_Phi taken as the span (Table 6.2 case 4.1); Table 6.2's frame and other "
-                "cases are not applied: give determinant_length_m where one applies"
+                "cases are not applied: give determinant_length where one applies"
             )
     return notes
 
@@ -487,13 +608,13 @@ def _damping(br, bridge_type, dz_given, structure, notes) -> tuple[float, float]
     if dz_given is not None:
         dz = float(dz_given)
         if not (math.isfinite(dz) and 0 <= dz < 50):
-            raise bad_value("delta_zeta_percent", dz_given, "give 0 <= Delta zeta < 50 (%)")
+            raise bad_value("delta_zeta", dz_given / 100.0, "give a fraction 0 <= Delta zeta < 0.5")
         return zeta, dz
     if structure == "simple":
         return zeta, ec.additional_damping_percent(L)
     notes.append(
         "no Delta zeta (eq. 6.13): it was calibrated for simply supported spans only; give "
-        "delta_zeta_percent (e.g. a value fitted with fit_additional_damping) to use one"
+        "delta_zeta (e.g. a value fitted with fit_additional_damping) to use one"
     )
     return zeta, 0.0
 
@@ -548,15 +669,14 @@ def _load_model_names(given, L, structure, decision) -> list[str]:
 
 
 def _speeds(V, step, v_min) -> np.ndarray:
-    step = _positive("speed_step_kmh", step, "give the speed step in km/h, e.g. 1")
-    v_min = _positive("v_min_kmh", v_min, "give the lowest check speed in km/h (EN: 144)")
+    """The check speeds [m/s] from `v_min` to 1.2 `V` every `step` (all in km/h here)."""
     v_max = 1.2 * V
     if v_max < v_min:
         raise bad_value(
-            "line_speed_kmh",
-            V,
+            "line_speed",
+            f"{V:g} km/h",
             f"1.2 x line speed = {v_max:g} km/h is below the lowest check speed {v_min:g} "
-            "km/h (EN 1991-2 6.4.6.2: 40 m/s): give a lower v_min_kmh (--v-min)",
+            "km/h (EN 1991-2 6.4.6.2: 40 m/s): give a lower v_min (--v-min)",
         )
     n = int(math.floor((v_max - v_min) / step + 1e-9)) + 1
     v = v_min + step * np.arange(n)
@@ -626,11 +746,25 @@ def _on_sleepers(t, a):
     return t.on_sleepers(a)
 
 
+@dataclass(eq=False)
 class _Dynamic:
     """The dynamic analysis over variants and load models, and its checks."""
 
-    def __init__(self, **kw):
-        self.__dict__.update(kw)
+    variants: list[tuple[str, Bridge]]
+    speeds: np.ndarray  # [m/s]
+    sections: np.ndarray  # [m]
+    lm71: dict
+    Phi: float
+    w_irr: float  # the weight of phi'' (1/2 careful, 1 standard maintenance)
+    L_phi: float
+    alpha: float
+    dz: float  # Delta zeta of the moving-force runs [-]
+    refine: bool
+    workers: int | None
+    acc_limit: float  # [m/s^2]
+    b_v: float  # [m/s^2]
+
+    def __post_init__(self) -> None:
         self.cases: list[dict] = []
         self.effects: list[dict] = []
         self.curves: dict[str, list] = {
@@ -643,13 +777,13 @@ class _Dynamic:
     def run(self, models, tbi, notes) -> None:
         for label, b in self.variants:
             n0 = float(b.modes(3).f[0])
-            phi2 = ec.irregularity_factor(self.L_phi, n0, float(self.speeds.min()))
+            phi_double_prime = ec.irregularity_factor(self.L_phi, n0, float(self.speeds.min()))
             for name, tr, tr_tbi in models:
-                self._mf_case(label, b, name, tr, phi2)
+                self._mf_case(label, b, name, tr, phi_double_prime)
                 if tbi:
                     self._tbi_cases(label, b, name, tr_tbi, tbi, notes)
 
-    def _sweep(self, b, tr, models, zeta_add, **kw):
+    def _sweep(self, b, tr, models, delta_zeta, **kw):
         with warnings.catch_warnings():  # the EN range is the range: a peak at its end is one
             warnings.simplefilter("ignore", SpeedRangeEdgeWarning)
             return sweep(
@@ -657,14 +791,14 @@ class _Dynamic:
                 tr,
                 self.speeds,
                 models,
-                zeta_add=zeta_add,
+                delta_zeta=delta_zeta,
                 deck_max="envelope",
                 refine=self.refine,
                 workers=self.workers,
                 **kw,
             )
 
-    def _mf_case(self, label, b, name, tr, phi2) -> None:
+    def _mf_case(self, label, b, name, tr, phi_double_prime) -> None:
         r = self._sweep(b, tr, ("MF",), self.dz)
         acc = _governing(r, "MF", "acceleration")
         self._add_acc(label, name, "MF", r, acc, f"MF, Delta zeta {100 * self.dz:.3g} %")
@@ -672,7 +806,7 @@ class _Dynamic:
         v_le = np.union1d(self.speeds, np.asarray(extra, dtype=float))
         # the sections, and the left support for the shear
         # the sections, the left support for the shear, both ends for the end rotations
-        le = load_effects(b, tr, v_le, np.append(self.sections, [0.0, b.span]), zeta_add=self.dz)
+        le = load_effects(b, tr, v_le, np.append(self.sections, [0.0, b.span]), delta_zeta=self.dz)
         n = self.sections.size
         refiner = _EffectRefiner(b, tr, le, self.dz) if self.refine else None
         for q, key, idx in (
@@ -681,7 +815,7 @@ class _Dynamic:
             ("shear", None, [n]),
             ("rotation", None, [n, n + 1]),
         ):
-            self._design(label, name, le, q, key, list(idx), phi2, refiner)
+            self._design(label, name, le, q, key, list(idx), phi_double_prime, refiner)
 
     def _add_acc(self, label, name, model, r, acc, how) -> None:
         value, train, v, x = acc
@@ -751,14 +885,14 @@ class _Dynamic:
                     )
                 )
 
-    def _design(self, label, name, le, q, key, idx, phi2, refiner=None) -> None:
+    def _design(self, label, name, le, q, key, idx, phi_double_prime, refiner=None) -> None:
         """(1 + phi'_dyn + w phi'') x train against Phi x LM71 x alpha (6.4.6.5(3)) at the
         sections `idx` of `le`: a check item (`key`; None: a design row only) and a row of
         `effects` each, and the curve of phi'_dyn at the first.  With a `refiner` the
         maximum over speed of the governing train (`REFINE_FRACTION`) is located between the grid
         speeds (the checks and rows; the curves stay on the grid)."""
         dyn, stat = getattr(le, q), getattr(le, f"{q}_static")  # (n_t, n_v, n_s), (n_t, n_s)
-        design = dyn.max(axis=1) + self.w_irr * phi2 * stat  # (n_t, n_s)
+        design = dyn.max(axis=1) + self.w_irr * phi_double_prime * stat  # (n_t, n_s)
         unit, scale = {
             "moment": ("kN m", 1e-3),
             "shear": ("kN", 1e-3),
@@ -774,7 +908,8 @@ class _Dynamic:
                 for t in np.flatnonzero(design[:, i] >= REFINE_FRACTION * design[:, i].max()):
                     peak[int(t)] = max(peak[int(t)], refiner(int(t), i, q), key=lambda p: p[1])
             design_i = (
-                np.array([peak[t][1] for t in range(dyn.shape[0])]) + self.w_irr * phi2 * stat[:, i]
+                np.array([peak[t][1] for t in range(dyn.shape[0])])
+                + self.w_irr * phi_double_prime * stat[:, i]
             )
             it = int(np.argmax(design_i))
             v_peak, y_peak = peak[it]
@@ -790,7 +925,7 @@ class _Dynamic:
                 "Phi_LM71": limit * scale,
                 "utilisation": float(design_i[it]) / limit if limit > 0 else None,
                 "phi_dyn": phi_dyn,
-                "phi2": phi2,
+                "phi_double_prime": phi_double_prime,
                 "train": le.train_names[it],
                 "speed_kmh": v_peak * KMH_PER_MS,
             }
@@ -807,7 +942,7 @@ class _Dynamic:
                     row["speed_kmh"],
                     x,
                     label,
-                    note=f"{name}: phi'_dyn = {phi_dyn:.4f}, phi'' = {phi2:.4f}; limit Phi x "
+                    note=f"{name}: phi'_dyn = {phi_dyn:.4f}, phi'' = {phi_double_prime:.4f}; limit Phi x "
                     f"LM71 x alpha; above 1: the dynamic value governs the design",
                 )
             )
@@ -846,8 +981,8 @@ class _EffectRefiner:
     the grid speeds around the grid's maximum by a bounded Brent search to 0.01 km/h, with
     the grid's sampling in train position (the same `ds`, so values are comparable)."""
 
-    def __init__(self, bridge, train, le, zeta_add):
-        self.bridge, self.le, self.zeta_add = bridge, le, zeta_add
+    def __init__(self, bridge, train, le, delta_zeta):
+        self.bridge, self.le, self.delta_zeta = bridge, le, delta_zeta
         self.trains = train.trains if isinstance(train, TrainSet) else (train,)
         self.spp = float(le.info["samples_per_period"]) / float(le.speed.min())
 
@@ -866,8 +1001,8 @@ class _EffectRefiner:
                 self.trains[it],
                 [speed],
                 x,
-                zeta_add=self.zeta_add,
-                samples_per_period=self.spp * speed,
+                delta_zeta=self.delta_zeta,
+                history_samples_per_period=self.spp * speed,
             )
             return -float(getattr(one, q)[0, 0, 0])
 

@@ -10,7 +10,7 @@ module does the calibration for any bridge, train and interaction model:
   d the train's characteristic length), each matching the peak inside a window around v_k.
 - ``criterion="envelope"``: least squares between the two envelopes over the band.
 
-dzeta enters every mode (like `zeta_add`).  Cases without a resonance peak in the band (the
+dzeta enters every mode (like `delta_zeta`).  Cases without a resonance peak in the band (the
 MF maximum at a band edge or not within 5 % of any d f_n / k, n <= 3, k <= 10) are flagged and
 get no dzeta (ERRI judged them unrepresentative).  A TBI peak *above* MF gives a negative dzeta,
 reported as such (bounded below by -zeta: the total damping stays >= 0).  The inner loop uses
@@ -23,6 +23,7 @@ import csv
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -31,6 +32,7 @@ from scipy import optimize
 from .. import _json
 from .._version import __version__
 from ..analysis import sweep
+from ..analysis.options import AnalysisOptions, resolve_options
 from ..analysis.refine import THRESHOLD
 from ..analysis.speeds import default_speeds
 from ..bridges import Bridge, load_bridge
@@ -307,15 +309,15 @@ class _MF:
     """MF sweeps at zeta + dzeta, cached (the inner loop of every fit): `__call__` gives the
     grid envelope, `peak` the (refined) maximum in a speed window."""
 
-    def __init__(self, bridge, train, speeds, kwargs):
-        self.bridge, self.train, self.speeds, self.kwargs = bridge, train, speeds, kwargs
+    def __init__(self, bridge, train, speeds, options: AnalysisOptions):
+        self.bridge, self.train, self.speeds, self.options = bridge, train, speeds, options
         self.cache: dict[float, SweepResult] = {}
 
     def result(self, dz: float) -> SweepResult:
         key = round(float(dz), 14)
         if key not in self.cache:
             # negative dzeta lowers every modal damping ratio (kept >= 0)
-            self.cache[key] = _mf_sweep(self.bridge, self.train, self.speeds, key, self.kwargs)
+            self.cache[key] = _mf_sweep(self.bridge, self.train, self.speeds, key, self.options)
         return self.cache[key]
 
     def __call__(self, dz: float) -> FloatArray:
@@ -327,10 +329,10 @@ class _MF:
         return window_peak(self.result(dz), "MF", sel)
 
 
-def _mf_sweep(bridge, train, speeds, dz, kwargs) -> SweepResult:
+def _mf_sweep(bridge, train, speeds, dz, options: AnalysisOptions) -> SweepResult:
     b = bridge if dz >= 0 else bridge.with_damping(max(bridge.damping_ratio + dz, 0.0))
     za = dz if dz >= 0 else 0.0
-    return sweep(b, train, speeds, models=("MF",), zeta_add=za, **kwargs)
+    return sweep(b, train, speeds, ("MF",), options.replace(delta_zeta=za))
 
 
 def window_peak(r: SweepResult, model: str, sel: slice | NDArray = slice(None)):
@@ -393,12 +395,12 @@ def _interaction_model(model) -> str:
     return lm.name
 
 
-def _tbi_sweep(br, tr, v, model, tbi_envelope, kwargs):
+def _tbi_sweep(br, tr, v, model, tbi_envelope, options: AnalysisOptions):
     """The TBI sweep over the band (None when `tbi_envelope` is given) and its envelope:
     swept, or the given one (checked: one per speed), with the contact-loss events (None
     when not swept) and the minimum contact ratio (nan)."""
     if tbi_envelope is None:
-        r = sweep(br, tr, v, models=(model,), **kwargs)
+        r = sweep(br, tr, v, (model,), options)
         ms = r.results[model]
         cmin = float("nan") if ms.min_contact_ratio is None else float(ms.min_contact_ratio.min())
         for e in ms.contact_loss:  # refined maxima at a loss of contact too
@@ -569,11 +571,12 @@ def fit_additional_damping(
     model: str = "SIM",
     speeds: ArrayLike | None = None,
     criterion: str = "highest-peak",
+    options: AnalysisOptions | None = None,
     *,
     tbi_envelope: ArrayLike | None = None,
     max_delta_zeta: float = 0.2,
     refine: bool = True,
-    **kwargs,
+    **option_fields: Any,
 ) -> DampingFit:
     """The additional damping dzeta for which MF with zeta + dzeta reproduces `model`.
 
@@ -600,29 +603,36 @@ def fit_additional_damping(
         those reported, are located between the grid speeds, for MF at every dzeta tried and
         for the TBI model (with a given `tbi_envelope`, both on its grid).  The envelopes (and the
         ``"envelope"`` criterion, and the resonance classification) stay on the grid.
-    **kwargs
-        Passed to `sweep` (``n_modes``, ``fmax``, ``points``, ``deck_max``, ...).
+    options : AnalysisOptions, optional
+        The settings of the sweeps (``n_modes``, ``fmax``, ``points``, ``deck_max``, ...);
+        its `delta_zeta` is the fit's to set, and its `refine` this function's `refine`
+        (the fit's own refinement threshold applies unless ``refine_threshold`` is given as a
+        keyword).
+    **option_fields
+        Fields of `AnalysisOptions` given as keywords.
 
     Returns
     -------
     DampingFit
     """
+    o = resolve_options(options, option_fields, "fit_additional_damping")
     model = _interaction_model(model)
     br, tr, v = _band_inputs(bridge, train, speeds, criterion)
-    ms = br.modes(kwargs.get("n_modes"), kwargs.get("fmax"))
+    ms = br.modes(o.n_modes, o.fmax)
     f1 = float(ms.f[0])
     zeta = float(br.damping_ratio)
     d = characteristic_length(tr)
     if refine and tbi_envelope is None:  # a given envelope: both sides on its grid
         # per resonance: the lower orders' maxima too
         threshold = PER_RESONANCE_THRESHOLD if criterion == "per-resonance" else THRESHOLD
-        kwargs = {"refine": True, "refine_threshold": threshold, **kwargs}
-    mf = _MF(br, tr, v, kwargs)
+        threshold = option_fields.get("refine_threshold", threshold)
+        o = o.replace(refine=True, refine_threshold=threshold)
+    mf = _MF(br, tr, v, o)
     env_mf = mf(0.0)
     i_mf, k_mf, mode_mf, in_band = _resonance_of_peak(env_mf, v, d, ms.f)
     # an excluded case gets no dzeta: its TBI peaks need no refinement
-    tbi_kwargs = kwargs if in_band or criterion != "highest-peak" else {**kwargs, "refine": False}
-    r_tbi, env_tbi, events, cmin = _tbi_sweep(br, tr, v, model, tbi_envelope, tbi_kwargs)
+    o_tbi = o if in_band or criterion != "highest-peak" else o.replace(refine=False)
+    r_tbi, env_tbi, events, cmin = _tbi_sweep(br, tr, v, model, tbi_envelope, o_tbi)
     tbi = _TBI(r_tbi, env_tbi, v, model)
     lo, hi = -zeta, float(max_delta_zeta)
     per: list[ResonanceFit] = []
@@ -667,5 +677,5 @@ def fit_additional_damping(
         n_modes=int(ms.n_modes),
         f_max_hz=float(ms.f.max()),
         version=__version__,
-        refined=bool(kwargs.get("refine", False)),
+        refined=bool(o.refine),
     )

@@ -24,6 +24,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._toml import read_toml, short_repr, unknown_keys
 from ..analysis import sweep
+from ..analysis.options import MAX_WORKERS
 from ..analysis.speeds import parse_speeds
 from ..bridges import catalogue_bridges, load_bridge
 from ..codes.erri_d214 import SPEED_BAND_KMH
@@ -71,8 +72,6 @@ VEHICLE_PARAMETERS = (
 TRAIN_PARAMETERS = ("axle_load",) + VEHICLE_PARAMETERS
 QUALITATIVE = ("model", "train")
 RESPONSES = ("acceleration", "displacement", "reduction")
-MAX_WORKERS = 256
-"""Most local worker processes a design may ask for (beyond: a dask scheduler)."""
 
 
 @dataclass(frozen=True)

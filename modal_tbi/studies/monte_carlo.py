@@ -19,8 +19,9 @@ first mode).
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
-from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -29,33 +30,74 @@ from numpy.typing import ArrayLike
 
 from .._validate import check_int, positive
 from ..analysis import sweep
-from ..analysis.setup import check_rail_bending, check_speeds, setup
+from ..analysis.options import AnalysisOptions, resolve_options
+from ..analysis.setup import check_speeds, setup
 from ..bridges import Bridge, SpanSeries, load_bridge
 from ..codes import en1991_2 as ec
 from ..errors import AccuracyWarning, bad_value
 from ..excitation.io import spectrum_function
 from ..excitation.profiles import random_profile
 from ..excitation.track import DEFAULT_LEAD_IN, Irregularity
-from ..modes.approach import DEFAULT_APPROACH_LENGTH, check_approach_length
+from ..modes.approach import DEFAULT_APPROACH_LENGTH
 from ..results.monte_carlo import MonteCarloResult
 from ..solvers.load_models import get_load_model
 from ..trains import Train, TrainSet, load_train
 from .runner import data_digest, run_tasks, task_key
 
-__all__ = ["ROW_SCHEMA", "monte_carlo"]
+__all__ = ["ROW_SCHEMA", "MonteCarloOptions", "monte_carlo"]
 
 #: bumped whenever `_task` changes what a row holds (part of every checkpoint key)
-ROW_SCHEMA = "monte-carlo/1"
+ROW_SCHEMA = "monte-carlo/2"
 
 #: steps per period a contact spring needs (`solvers.interaction.contact`: within 0.5 % of
 #: solve_ivp at 80 for ICE 2 on the ERRI 10 m beam)
 CONTACT_STEPS = 80.0
 
 #: phi'' weight per track maintenance (EN 1991-2 6.4.5.2 and Annex C)
-PHI2_WEIGHTS = {"careful": 0.5, "standard": 1.0}
+PHI_DOUBLE_PRIME_WEIGHTS = {"careful": 0.5, "standard": 1.0}
 
 
-def _check_options(model: str, spectrum: str, n_realisations: int, seed: int, maintenance: str):
+@dataclass(frozen=True)
+class MonteCarloOptions:
+    """The settings of a Monte Carlo study beside the analysis's (`AnalysisOptions`).
+
+    Parameters
+    ----------
+    wavelengths : (float, float)
+        Band of the random profiles [m] (`excitation.profiles.random_profile`).
+    n_waves : int
+        Cosines per profile.
+    fractile, confidence : float
+        The fractile reported per speed and the level of every interval (`stats.montecarlo`).
+    maintenance : str
+        ``"careful"`` (phi''/2) or ``"standard"`` (phi'') for the EN 1991-2 Annex C comparison.
+    executor, checkpoint, progress
+        As in `runner.run_tasks` (the workers are `AnalysisOptions.workers`): one task per
+        realisation and one on smooth track.
+    """
+
+    wavelengths: tuple[float, float] = (1.0, 80.0)
+    n_waves: int = 1000
+    fractile: float = 0.95
+    confidence: float = 0.95
+    maintenance: str = "careful"
+    executor: Any = None
+    checkpoint: str | Path | None = None
+    progress: bool | None = None
+
+    def __post_init__(self) -> None:
+        if self.maintenance not in PHI_DOUBLE_PRIME_WEIGHTS:
+            raise bad_value("maintenance", self.maintenance, "use 'careful' or 'standard'")
+        for name in ("fractile", "confidence"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float) or not 0 < value < 1:
+                raise bad_value(name, value, "give a probability 0 < p < 1, e.g. 0.95")
+
+
+_STUDY_FIELDS = tuple(f.name for f in dataclasses.fields(MonteCarloOptions))
+
+
+def _check_options(model: str, spectrum: str, n_realisations: int, seed: int):
     lm = get_load_model(model)
     if not lm.interaction:
         raise bad_value(
@@ -64,9 +106,25 @@ def _check_options(model: str, spectrum: str, n_realisations: int, seed: int, ma
     spectrum_function(spectrum)  # a known name
     n = check_int(n_realisations, "n_realisations", 2, 100_000, "give 2 ... 100000 profiles")
     s = check_int(seed, "seed", 0, None, "give a whole number >= 0")
-    if maintenance not in PHI2_WEIGHTS:
-        raise bad_value("maintenance", maintenance, "use 'careful' or 'standard'")
     return lm.name, n, s
+
+
+def _split(study, options, fields) -> tuple[MonteCarloOptions, AnalysisOptions]:
+    """The study's and the analysis's settings, the keyword `fields` routed by name."""
+    mine = {k: v for k, v in fields.items() if k in _STUDY_FIELDS}
+    rest = {k: v for k, v in fields.items() if k not in _STUDY_FIELDS}
+    st = study if study is not None else MonteCarloOptions()
+    if not isinstance(st, MonteCarloOptions):
+        raise bad_value("study", type(st).__name__, "give a MonteCarloOptions(...) or None")
+    st = dataclasses.replace(st, **mine) if mine else st
+    o = resolve_options(options, rest, "monte_carlo")
+    if o.irregularity is not None:
+        raise bad_value(
+            "irregularity",
+            "given",
+            "the Monte Carlo study draws its own profiles: leave irregularity unset",
+        )
+    return st, o
 
 
 def monte_carlo(
@@ -77,25 +135,9 @@ def monte_carlo(
     spectrum: str = "german-low",
     n_realisations: int = 20,
     seed: int = 0,
-    *,
-    wavelengths: tuple[float, float] = (1.0, 80.0),
-    n_waves: int = 1000,
-    lead_in: float = DEFAULT_LEAD_IN,
-    points: Sequence[float] | None = None,
-    n_modes: int | None = None,
-    fmax: float | None = None,
-    zeta_add: float = 0.0,
-    steps_per_period: float = 10.0,
-    contact_stiffness: float | None = None,
-    rail_bending: bool = False,
-    approach_length: float = DEFAULT_APPROACH_LENGTH,
-    fractile: float = 0.95,
-    confidence: float = 0.95,
-    maintenance: str = "careful",
-    executor: Any = None,
-    workers: int | None = None,
-    checkpoint: str | Path | None = None,
-    progress: bool | None = None,
+    study: MonteCarloOptions | None = None,
+    options: AnalysisOptions | None = None,
+    **fields: Any,
 ) -> MonteCarloResult:
     """Peaks of `train` on `bridge` over `n_realisations` random profiles of `spectrum`.
 
@@ -107,22 +149,20 @@ def monte_carlo(
         ``"german-low"``, ``"german-high"``, ``"fra-1"`` ... ``"fra-6"`` (`excitation.profiles`).
     n_realisations, seed : int
         Number of profiles and the seed they derive from (module docstring).
-    wavelengths, n_waves
-        Band [m] and number of cosines of each profile (`excitation.profiles.random_profile`).
-    lead_in : float
-        Profile run ahead of the deck [m] (`excitation.track`).
-    points, n_modes, fmax, zeta_add, steps_per_period, contact_stiffness, rail_bending,
-    approach_length
-        As in `sweep`.
-    fractile, confidence : float
-        The fractile reported per speed and the level of every interval (`stats.montecarlo`).
-    maintenance : str
-        ``"careful"`` (phi''/2) or ``"standard"`` (phi'') for the Annex C comparison.
-    executor, workers, checkpoint, progress
-        As in `runner.run_tasks`: one task per realisation and one on smooth track.
+    study : MonteCarloOptions, optional
+        Profile band and density, statistics, Annex C maintenance, runner settings.
+    options : AnalysisOptions, optional
+        As in `sweep` (its `lead_in` is the profiles' run ahead of the deck, default 100 m;
+        `workers` the runner's processes; no `irregularity`: the study draws the profiles).
+    **fields
+        Fields of `MonteCarloOptions` or `AnalysisOptions` given as keywords.
     """
-    model, n, seed = _check_options(model, spectrum, n_realisations, seed, maintenance)
-    rail_bending = check_rail_bending(rail_bending)
+    st, o = _split(study, options, fields)
+    model, n, seed = _check_options(model, spectrum, n_realisations, seed)
+    contact_stiffness, rail_bending = o.contact_stiffness, o.rail_bending
+    steps_per_period = o.steps_per_period
+    lead_in = DEFAULT_LEAD_IN if o.lead_in is None else o.lead_in
+    wavelengths, n_waves, points = st.wavelengths, st.n_waves, o.points
     if contact_stiffness is not None and not rail_bending and steps_per_period < CONTACT_STEPS:
         warnings.warn(
             f"steps_per_period={steps_per_period:g} with a contact spring: the deck ends' kink "
@@ -151,16 +191,16 @@ def monte_carlo(
         "n_waves": int(n_waves),
         "lead_in": float(lead_in),
         "points": None if points is None else [float(x) for x in points],
-        "n_modes": n_modes,
-        "fmax": fmax,
-        "zeta_add": float(zeta_add),
+        "n_modes": o.n_modes,
+        "fmax": o.fmax,
+        "delta_zeta": float(o.delta_zeta),
         "steps_per_period": float(steps_per_period),
         "contact_stiffness": None if contact_stiffness is None else float(contact_stiffness),
     }
     if rail_bending:  # only when set: the keys of existing checkpoints stay valid
         common["rail_bending"] = True
-    if approach_length != DEFAULT_APPROACH_LENGTH:  # likewise
-        common["approach_length"] = float(check_approach_length(approach_length))
+    if o.approach_length != DEFAULT_APPROACH_LENGTH:  # likewise
+        common["approach_length"] = float(o.approach_length)
     tasks = []
     for i in range(-1, n):  # -1: smooth track
         task = {**common, "index": i}
@@ -170,12 +210,12 @@ def monte_carlo(
     rows = run_tasks(
         tasks,
         _task,
-        executor=executor,
-        workers=workers,
-        checkpoint=checkpoint,
-        progress=progress,
+        executor=st.executor,
+        workers=o.workers,
+        checkpoint=st.checkpoint,
+        progress=st.progress,
     )
-    return _result(br, tr, v, common, rows, n, (fractile, confidence, maintenance))
+    return _result(br, tr, v, common, rows, n, (st.fractile, st.confidence, st.maintenance))
 
 
 def _profile(task: dict[str, Any]) -> Irregularity | None:
@@ -220,7 +260,7 @@ def _sweep(task: dict[str, Any], br, tr):
         models=(task["model"],),
         n_modes=task["n_modes"],
         fmax=task["fmax"],
-        zeta_add=task["zeta_add"],
+        delta_zeta=task["delta_zeta"],
         points=task["points"],
         steps_per_period=task["steps_per_period"],
         workers=1,
@@ -255,9 +295,10 @@ def _static_displacement(br: Bridge, tr: Train, points) -> float:
     static solution sum_n phi_n(x) sum_j P_j phi_n(x_j) / K_n over train positions at 0.05 m,
     with at least 40 modes (twice the EN set if more): the series converges as 1/n^4, the
     three modes of the EN set of a short span would miss 0.23 %."""
-    n_en = setup(br, None, None, 0.0, points, False, approach_length=0.0).modes.n_modes
+    o = AnalysisOptions(points=points, approach_length=0.0)
+    n_en = setup(br, o).modes.n_modes
     n_all = np.size(getattr(br, "frequencies", ())) or 10**6  # a mode table has only its own
-    s = setup(br, min(max(40, 2 * n_en), n_all), None, 0.0, points, False, approach_length=0.0)
+    s = setup(br, o.replace(n_modes=min(max(40, 2 * n_en), n_all)))
     ms = s.modes
     a, P = tr.axle_positions, tr.axle_loads
     L = ms.span
@@ -276,19 +317,23 @@ def _result(br, tr, v, common, rows, n, opts) -> MonteCarloResult:
     names = [q for q in (*names, "min_contact_ratio") if q in by_index[-1]]
     samples = {q: np.array([by_index[i][q] for i in range(n)]) for q in names}
     smooth = {q: np.asarray(by_index[-1][q], dtype=float) for q in names}
-    s = setup(br, None, None, 0.0, common["points"], False)
+    s = setup(br, AnalysisOptions(points=common["points"]))
     n0 = float(s.modes.f[0])
     if isinstance(br, SpanSeries):  # each deck its own structure: no one L_Phi (as the check)
-        L_phi, phi2 = float("nan"), np.full(v.size, np.nan)
+        L_phi, phi_double_prime = float("nan"), np.full(v.size, np.nan)
     else:
         spans = list(getattr(br, "spans", [br.span]))
         L_phi = ec.determinant_length(spans, continuous=len(spans) > 1)
-        phi2 = np.array([ec.irregularity_factor(L_phi, n0, float(x)) for x in v])
+        phi_double_prime = np.array([ec.irregularity_factor(L_phi, n0, float(x)) for x in v])
     info = {
-        k: common[k] for k in ("wavelengths", "n_waves", "lead_in", "steps_per_period", "zeta_add")
+        k: common[k]
+        for k in ("wavelengths", "n_waves", "lead_in", "steps_per_period", "delta_zeta")
     }
     info |= {"fractile": fractile, "confidence": confidence, "maintenance": maintenance}
-    info |= {"phi2_weight": PHI2_WEIGHTS[maintenance], "determinant_length_m": L_phi}
+    info |= {
+        "phi_double_prime_weight": PHI_DOUBLE_PRIME_WEIGHTS[maintenance],
+        "determinant_length_m": L_phi,
+    }
     info |= {"n0_hz": n0, "n_modes": s.modes.n_modes, "warnings": _reissue(rows)}
     return MonteCarloResult(
         bridge=getattr(br, "name", str(br)),
@@ -300,6 +345,6 @@ def _result(br, tr, v, common, rows, n, opts) -> MonteCarloResult:
         samples=samples,
         smooth=smooth,
         static_displacement=_static_displacement(br, tr, common["points"]),
-        phi2=phi2,
+        phi_double_prime=phi_double_prime,
         info=info,
     )

@@ -1002,7 +1002,7 @@ def _cmd_run_sweep(rng, case):
         case.argv += _num(
             rng,
             case,
-            "--zeta-add",
+            "--delta-zeta",
             ["0", "0.5", "2"],
             s("zeta"),
             extra_bad=[("50", "bad"), ("80", "bad"), ("49.9", "dubious")],
@@ -1392,7 +1392,7 @@ EXTREME_BASES = [
             "{x}",
         ],
     ),
-    ("run", ["run", "ava", "regular:3,20,170", "--speed", "200", "--zeta-add", "{x}"]),
+    ("run", ["run", "ava", "regular:3,20,170", "--speed", "200", "--delta-zeta", "{x}"]),
     ("run", ["run", "ava", "regular:3,20,170", "--speed", "200", "--points", "{x}"]),
     ("run", ["run", "ava", "regular:3,{x},170", "--speed", "200"]),
     ("run", ["run", "ava", "regular:3,20,{x}", "--speed", "200"]),

@@ -80,8 +80,8 @@ def test_hslm_selection_table_6_4():
 
 def test_maintenance_factors():
     """Carefully maintained: Phi2 with phi''/2; standard: Phi3 with phi'' (Annex C)."""
-    assert ec.maintenance_factors(10.0) == (ec.dynamic_factor_phi2(10.0), 0.5)
-    assert ec.maintenance_factors(10.0, "standard") == (ec.dynamic_factor_phi3(10.0), 1.0)
+    assert ec.maintenance_factors(10.0) == (ec.dynamic_factor_Phi2(10.0), 0.5)
+    assert ec.maintenance_factors(10.0, "standard") == (ec.dynamic_factor_Phi3(10.0), 1.0)
     with pytest.raises(InvalidModelError, match="maintenance"):
         ec.maintenance_factors(10.0, "poor")
 

@@ -129,8 +129,8 @@ def test_existing_output_is_not_overwritten(capsys, tmp_path):
         (["modes", "bryngean", "--fmax", "1"], "below the first natural frequency"),
         (["sweep", "erri-d214-10m", "ICE2", "--speeds", "150:160:5", "--models", "XYZ"], "model"),
         (
-            ["sweep", "erri-d214-10m", "ICE2", "--speeds", "150:160:5", "--zeta-add", "-1"],
-            "--zeta-add",
+            ["sweep", "erri-d214-10m", "ICE2", "--speeds", "150:160:5", "--delta-zeta", "-1"],
+            "--delta-zeta",
         ),
         (["run", "erri-d214-10m", "ICE2", "--speed", "200", "--points", "11"], "points"),
         (["run", "erri-d214-10m", "HSLM-A", "--speed", "200"], "one train"),
@@ -150,7 +150,7 @@ def test_existing_output_is_not_overwritten(capsys, tmp_path):
             "steps_per_period",
         ),
         (
-            ["sweep", "erri-d214-10m", "ICE2", "--speeds", "150:160:5", "--zeta-add", "80"],
+            ["sweep", "erri-d214-10m", "ICE2", "--speeds", "150:160:5", "--delta-zeta", "80"],
             "percent",
         ),
         (["damping-curve", "--spans", "2:3:1"], "span=2.0"),

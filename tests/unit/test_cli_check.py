@@ -111,7 +111,7 @@ def test_bad_flags_exit_2_with_one_line(capsys, extra, flag):
 
 def test_bad_line_speed(capsys):
     rc, _, err = run(capsys, "check", "erri-d214-10m", "--line-speed", "-5")
-    assert rc == 2 and "line_speed_kmh" in err
+    assert rc == 2 and "--line-speed" in err
 
 
 @pytest.mark.slow

@@ -27,7 +27,7 @@ pytestmark = pytest.mark.filterwarnings("ignore::modal_tbi.errors.SpeedRangeEdge
 
 
 def _search(bridge: str, train: str, kmh):
-    s = setup(bridge, None, None, 0.0, None, True)
+    s = setup(bridge, mt.AnalysisOptions(deck_max=True))
     tr = load_train(train)
     sol = solve_modal(s.modes, tr.axle_positions, tr.axle_loads, np.asarray(kmh) * KMH, s.zeta)
     return s, sol, peaks(sol, s.phi_obs), peaks(sol, s.phi_obs, envelope=True)
@@ -154,7 +154,7 @@ def test_interaction_history_continues_after_exit(method, train, model):
     kw = dict(model=model, method=method, n_modes=2)
     r = mt.simulate("erri-d214-10m", train, 250 * KMH, **kw)
     mf = mt.simulate("erri-d214-10m", train, 250 * KMH, n_modes=2)
-    s = setup("erri-d214-10m", 2, None, 0.0, None, False)
+    s = setup("erri-d214-10m", mt.AnalysisOptions(n_modes=2))
     t_exit = (load_train(train).length + 10.0) / (250 * KMH)
     dt = r.t[-1] - r.t[-2]
     assert r.t[-1] == pytest.approx(mf.t[-1], abs=dt + mf.t[1] - mf.t[0])  # same default end
@@ -189,7 +189,7 @@ def _raw_history(method, train, model, n_modes=2, speed=250 * KMH):
     from modal_tbi.analysis.solve import coupled_problem
     from modal_tbi.solvers.load_models import get_load_model
 
-    s = setup("erri-d214-10m", n_modes, None, 0.0, None, False)
+    s = setup("erri-d214-10m", mt.AnalysisOptions(n_modes=n_modes))
     pb = coupled_problem(s, load_train(train), get_load_model(model), True, True)
     if method == "ivp":
         return pb.ivp(speed, s.phi_obs).history
@@ -264,7 +264,7 @@ def test_interaction_peak_in_the_free_vibration_is_polished():
     v = 300 * KMH
     r = mt.simulate("erri-d214-10m", "yang-wu-2001-vehicle", v, model="QC", n_modes=1)
     h = _raw_history("fixed-step", "yang-wu-2001-vehicle", "QC", n_modes=1, speed=v)
-    s = setup("erri-d214-10m", 1, None, 0.0, None, False)
+    s = setup("erri-d214-10m", mt.AnalysisOptions(n_modes=1))
     T = 1.0 / s.modes.f[0]
     tau = np.arange(0.0, 3 * T, T / 4000)
     _, qdd = _free_ivp(s, h["q_exit"], h["qd_exit"], tau)

@@ -32,17 +32,17 @@ def test_determinant_length_table_6_2():
         ec.determinant_length([10, -1], continuous=True)
 
 
-def test_dynamic_factors_phi2_phi3():
+def test_dynamic_factors_Phi2_Phi3():
     """L_Phi = 10 m: Phi2 = 1.44 / (3.16228 - 0.2) + 0.82 = 1.30611, Phi3 = 2.16 / 2.96228 +
     0.73 = 1.45917.  Short spans reach the caps (1.67, 2.00 at 3 m: 1.44 / 1.532 + 0.82 = 1.76
     -> 1.67; 2.16 / 1.532 + 0.73 = 2.14 -> 2.00); long ones the floor 1.00 (Phi2 at 100 m:
     1.44 / 9.8 + 0.82 = 0.967 -> 1.00; Phi3 at 100 m: 0.950 -> 1.00)."""
     root = math.sqrt(10.0) - 0.2
-    assert ec.dynamic_factor_phi2(10.0) == pytest.approx(1.44 / root + 0.82, rel=1e-12)
-    assert ec.dynamic_factor_phi2(10.0) == pytest.approx(1.30611, rel=1e-5)
-    assert ec.dynamic_factor_phi3(10.0) == pytest.approx(1.45917, rel=1e-5)
-    assert ec.dynamic_factor_phi2(3.0) == 1.67 and ec.dynamic_factor_phi3(3.0) == 2.0
-    assert ec.dynamic_factor_phi2(100.0) == 1.0 and ec.dynamic_factor_phi3(100.0) == 1.0
+    assert ec.dynamic_factor_Phi2(10.0) == pytest.approx(1.44 / root + 0.82, rel=1e-12)
+    assert ec.dynamic_factor_Phi2(10.0) == pytest.approx(1.30611, rel=1e-5)
+    assert ec.dynamic_factor_Phi3(10.0) == pytest.approx(1.45917, rel=1e-5)
+    assert ec.dynamic_factor_Phi2(3.0) == 1.67 and ec.dynamic_factor_Phi3(3.0) == 2.0
+    assert ec.dynamic_factor_Phi2(100.0) == 1.0 and ec.dynamic_factor_Phi3(100.0) == 1.0
 
 
 def test_irregularity_factor_annex_c():

@@ -170,7 +170,7 @@ def test_mf_speeds_are_chunked_to_a_memory_bound(monkeypatch):
     MF_CHUNK_BYTES = solve_mod.MF_CHUNK_BYTES
 
     long = mt.ContinuousBeam([20.0] * 10, 5e10, 1.8e4, 0.01)
-    s = setup(long, None, 30.0, 0.0, None, False)
+    s = setup(long, mt.AnalysisOptions(fmax=30.0))
     tr = mt.load_train("HSLM-A1")
     chunks = mf_speed_chunks(s, tr, 281)
     assert len(chunks) > 1 and chunks[0].start == 0 and chunks[-1].stop == 281
@@ -182,13 +182,13 @@ def test_mf_speeds_are_chunked_to_a_memory_bound(monkeypatch):
         <= MF_CHUNK_BYTES
         < mf_resources(s.modes, tr.axle_positions.size, width + 1, s.phi_obs.shape[0])[0]
     )
-    one = setup("erri-d214-10m", None, None, 0.0, None, False)
+    one = setup("erri-d214-10m", mt.AnalysisOptions())
     assert mf_speed_chunks(one, tr, 281) == [slice(0, 281)]
 
 
 def test_sweep_estimate_counts_the_concurrent_trains():
     """The HSLM-A trains run in threads: their memory adds up (4 workers: the 4 largest)."""
-    s = setup("erri-d214-10m", None, None, 0.0, None, False)
+    s = setup("erri-d214-10m", mt.AnalysisOptions())
     trains = list(mt.load_train("HSLM-A").trains)
     v = np.arange(100, 400, 0.02) * KMH
     per = sorted(mf_resources(s.modes, t.axle_positions.size, v.size, 1)[0] for t in trains)
@@ -229,7 +229,7 @@ def test_huge_steps_per_period_refused_before_allocation():
 
 
 def test_fixed_step_work_limit_and_just_below():
-    s = setup("erri-d214-10m", 3, None, 0.0, None, False)
+    s = setup("erri-d214-10m", mt.AnalysisOptions(n_modes=3))
     pb = coupled_problem(s, short_ice2(2), get_load_model("SIM"), True, True)
     v = np.array([70.0, 80.0])
     _, ev, _ = fixed_step_resources(pb, v, 1, 10.0)
@@ -248,7 +248,7 @@ def test_fixed_step_memory_estimate_follows_the_allocation(bridge, n_v, record):
     """Estimate vs tracemalloc of `fixed_step` (3-car ICE 2): within a factor 0.4-4, on the
     numpy path (the compiled kernels allocate less, outside tracemalloc's view: the estimate
     is an upper bound there)."""
-    s = setup(bridge, None, None, 0.0, None, False)
+    s = setup(bridge, mt.AnalysisOptions())
     pb = coupled_problem(s, short_ice2(), get_load_model("SIM"), True, True)
     v = np.linspace(150, 350, n_v) * KMH
     est = fixed_step_resources(pb, v, 1, 10.0, record=record)[0]
@@ -280,7 +280,10 @@ def test_fixed_step_memory_estimate_follows_the_allocation(bridge, n_v, record):
 def test_usual_requests_are_within_the_limits(bridge, train, speeds_kmh, models, options):
     """The benchmarks' and notebooks' sweeps (HSLM-A 140:420:1 km/h on every bridge, deck-max
     sweeps, ICE 2 with the interaction models over 150:350:1 km/h) pass the estimator."""
-    s = setup(bridge, options.get("n_modes"), None, 0.0, None, options.get("deck_max", False))
+    s = setup(
+        bridge,
+        mt.AnalysisOptions(n_modes=options.get("n_modes"), deck_max=options.get("deck_max", False)),
+    )
     trains = list(mt.load_train(train).trains) if train == "HSLM-A" else [mt.load_train(train)]
     lms = [get_load_model(m) for m in models]
     with warnings.catch_warnings():
@@ -298,7 +301,7 @@ def test_chunked_mf_sweep_equals_one_pass(monkeypatch):
     v = np.linspace(150, 350, 23) * KMH
     one = mt.sweep("sbd-three-span", "HSLM-A1", v).results["MF"]
     monkeypatch.setattr(solve_mod, "MF_CHUNK_BYTES", 1.0)  # one speed per chunk
-    s = setup("sbd-three-span", None, None, 0.0, None, False)
+    s = setup("sbd-three-span", mt.AnalysisOptions())
     assert len(solve_mod.mf_speed_chunks(s, mt.load_train("HSLM-A1"), v.size)) == v.size
     many = mt.sweep("sbd-three-span", "HSLM-A1", v).results["MF"]
     np.testing.assert_allclose(many.acceleration, one.acceleration, rtol=1e-12)

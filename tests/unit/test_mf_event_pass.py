@@ -17,7 +17,7 @@ from tests.references.mf_event_loop import event_amplitudes
 
 
 def _inputs(bridge, train, speeds, n_modes=None):
-    s = mt.analysis.setup(bridge, n_modes, None, 0.0, None, False)
+    s = mt.analysis.setup(bridge, mt.AnalysisOptions(n_modes=n_modes))
     tr = mt.load_train(train)
     v = np.asarray(speeds, dtype=float)
     zeta = s.zeta
@@ -68,7 +68,7 @@ def test_merged_terms_give_the_per_term_response(bridge):
     terms kept apart (the per-segment amplitudes summed at evaluation): to rounding, at
     samples spread over the passage; and fewer terms (three per distinct section)."""
     ev, terms, a, P, v, s, mu, CH = _inputs(bridge, "HSLM-A1", [30.0, 55.5, 97.2])
-    ms = mt.analysis.setup(bridge, None, None, 0.0, None, False).modes
+    ms = mt.analysis.setup(bridge, mt.AnalysisOptions()).modes
     tr = mt.load_train("HSLM-A1")
     sol = mfm.solve_modal(ms, tr.axle_positions, tr.axle_loads, v, ms.damping_ratio)
     assert sol.B.shape[-1] < terms.lam.shape[1]

@@ -24,17 +24,17 @@ def _cli_json(capsys, *argv):
     return json.loads(out)
 
 
-def test_cli_zeta_add_is_percent_of_critical(capsys):
-    """``--zeta-add 0.5`` (percent) is the API's ``zeta_add=0.005`` (fraction).
+def test_cli_delta_zeta_is_percent_of_critical(capsys):
+    """``--delta-zeta 0.5`` (percent) is the API's ``delta_zeta=0.005`` (fraction).
 
     Reference: the API result for the same passage (same code path after the unit conversion),
     so the two agree to round-off; rtol 1e-9 covers the one-ulp difference between 200 * KMH
     and 200 / 3.6. A wrong divisor (e.g. /101: dzeta 0.00495 instead of 0.005) changes the
     resonant peak by far more than 1e-9 (checked: the peaks with 0 and 0.5 % differ by > 1 %,
     asserted below, so the test is sensitive)."""
-    doc = _cli_json(capsys, "run", BRIDGE, TRAIN, "--speed", "200", "--zeta-add", "0.5", "--json")
-    ref = mt.simulate(BRIDGE, TRAIN, 200 / 3.6, zeta_add=0.005).peak_acceleration.value
-    none = mt.simulate(BRIDGE, TRAIN, 200 / 3.6, zeta_add=0.0).peak_acceleration.value
+    doc = _cli_json(capsys, "run", BRIDGE, TRAIN, "--speed", "200", "--delta-zeta", "0.5", "--json")
+    ref = mt.simulate(BRIDGE, TRAIN, 200 / 3.6, delta_zeta=0.005).peak_acceleration.value
+    none = mt.simulate(BRIDGE, TRAIN, 200 / 3.6, delta_zeta=0.0).peak_acceleration.value
     assert abs(none / ref - 1) > 1e-2
     assert doc["max_acc_ms2"] == pytest.approx(ref, rel=1e-9)
 

@@ -17,7 +17,7 @@ def _labels(ax):
 def test_sweep_title_and_governing_train(mplcleanup):
     """The title states ζ (with the additional damping) and the mode set; with per_train the
     train with the largest peak is labelled as governing, the others are unlabelled."""
-    s = mt.sweep("erri-d214-10m", "HSLM-A", np.arange(300, 421, 20.0) / 3.6, zeta_add=0.003)
+    s = mt.sweep("erri-d214-10m", "HSLM-A", np.arange(300, 421, 20.0) / 3.6, delta_zeta=0.003)
     ax = plotting.plot_sweep(s, per_train=True)
     title = ax.get_title()
     assert "ζ = 1.3 %" in title and "Δζ = 0.3 %" in title

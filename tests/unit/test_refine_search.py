@@ -129,7 +129,7 @@ def test_vertex_of_three_points():
 def test_resonance_speeds_of_a_train():
     """d f_n / k inside the range: ICE 2 (d = 26.4 m) on the ERRI 10 m beam includes
     26.4 * f1 / 3 (the 307 km/h resonance)."""
-    s = mt.analysis.setup("erri-d214-10m", None, None, 0.0, None, False)
+    s = mt.analysis.setup("erri-d214-10m", mt.AnalysisOptions())
     c = rf.resonance_speeds(mt.ice2(), s.modes, 150 / KMH, 350 / KMH)
     assert np.any(np.isclose(c, 26.4 * s.modes.f[0] / 3))
     assert np.all((c > 150 / KMH) & (c < 350 / KMH))

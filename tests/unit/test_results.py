@@ -115,10 +115,10 @@ def test_documents_carry_run_metadata_and_pandas_export():
     import modal_tbi as mt
 
     v = np.array([200.0, 250.0, 300.0]) / 3.6
-    s = mt.sweep("erri-d214-10m", "HSLM-A", v, zeta_add=0.005)
+    s = mt.sweep("erri-d214-10m", "HSLM-A", v, delta_zeta=0.005)
     info = s.to_dict()["info"]
     assert info["version"] == mt.__version__ and info["method"] == "exact-modal"
-    assert info["n_modes"] == s.info.n_modes and info["zeta_add_percent"] == 0.5
+    assert info["n_modes"] == s.info.n_modes and info["delta_zeta_percent"] == 0.5
     assert info["damping_percent"] == [1.5] * s.info.n_modes
     assert any(w["category"] == "SpeedRangeEdgeWarning" for w in info["warnings"])
     df = s.to_pandas()

@@ -74,8 +74,8 @@ def test_parse_range_values_and_errors():
 def test_validators_accept_and_return_floats():
     assert positive("span", "12.5", "m") == 12.5 and isinstance(positive("span", 3, "m"), float)
     assert at_least("steps_per_period", 2, 2.0, "use at least 2") == 2.0
-    assert fraction("zeta_add", 0.0, "0.005 for 0.5 %", "0.005 = 0.5 %") == 0.0
-    assert fraction("zeta_add", 0.4999, "0.005 for 0.5 %", "0.005 = 0.5 %") == 0.4999
+    assert fraction("delta_zeta", 0.0, "0.005 for 0.5 %", "0.005 = 0.5 %") == 0.0
+    assert fraction("delta_zeta", 0.4999, "0.005 for 0.5 %", "0.005 = 0.5 %") == 0.4999
     assert check_int(3, "n", 1, 10, "fix") == 3 and check_int(10, "n", 1, None, "fix") == 10
 
 
@@ -95,18 +95,18 @@ def test_validators_accept_and_return_floats():
         (lambda: at_least("steps", float("nan"), 2.0, "use >= 2"), "steps=nan", "use >= 2"),
         (lambda: at_least("steps", None, 2.0, "use >= 2"), "steps=None is invalid: ", "use >= 2"),
         (
-            lambda: fraction("zeta_add", 0.5, "0.005 for 0.5 %", "0.005 = 0.5 %"),
-            "zeta_add=0.5 is invalid: ",
+            lambda: fraction("delta_zeta", 0.5, "0.005 for 0.5 %", "0.005 = 0.5 %"),
+            "delta_zeta=0.5 is invalid: ",
             "it is a fraction, not a percentage: 0.005 = 0.5 %",
         ),
         (
-            lambda: fraction("zeta_add", -0.01, "0.005 for 0.5 %", "0.005 = 0.5 %"),
-            "zeta_add=-0.01 is invalid: ",
+            lambda: fraction("delta_zeta", -0.01, "0.005 for 0.5 %", "0.005 = 0.5 %"),
+            "delta_zeta=-0.01 is invalid: ",
             "give a fraction >= 0, e.g. 0.005 for 0.5 %",
         ),
         (
-            lambda: fraction("zeta_add", "half", "0.005 for 0.5 %", "0.005 = 0.5 %"),
-            "zeta_add='half' is invalid: ",
+            lambda: fraction("delta_zeta", "half", "0.005 for 0.5 %", "0.005 = 0.5 %"),
+            "delta_zeta='half' is invalid: ",
             "give a fraction, e.g. 0.005 for 0.5 %",
         ),
         (lambda: check_int(0, "n", 1, 10, "choose 1 to 10"), "n=0 is invalid: ", "choose 1 to 10"),

@@ -62,9 +62,9 @@ def test_mode_acceleration_at_the_inner_support():
     beam = mt.ContinuousBeam([L, L], EI, MU, damping_ratio=0.01)
     v = [300.0 * KMH]
     ma = mt.load_effects(beam, "ICE2", v, sections=[L]).moment[0, 0, 0]
-    plain = mt.load_effects(beam, "ICE2", v, sections=[L], method="modal").moment[0, 0, 0]
+    plain = mt.load_effects(beam, "ICE2", v, sections=[L], summation="modal").moment[0, 0, 0]
     ref = mt.load_effects(
-        beam, "ICE2", v, sections=[L], n_modes=60, method="modal", samples_per_period=8
+        beam, "ICE2", v, sections=[L], n_modes=60, summation="modal", history_samples_per_period=8
     ).moment[0, 0, 0]
     assert abs(ma / ref - 1) < 0.01
     assert abs(plain / ref - 1) > abs(ma / ref - 1)
@@ -75,9 +75,9 @@ def test_check_on_a_continuous_beam():
     required, HSLM-A), L_Phi = 1.2 x 10 = 12 m (Table 6.2), sections at both midspans and the
     inner support, the comfort factor k = 0.7 of two continuous spans, no Delta zeta."""
     beam = mt.ContinuousBeam([L, L], EI, MU, damping_ratio=0.01, name="two-span")
-    r = mt.check(beam, 250.0, speed_step_kmh=10.0, refine=False)
+    r = mt.check(beam, 250.0 * KMH, speed_step=10.0 * KMH, refine=False)
     assert r.inputs["structure"] == "continuous" and r.dynamic_analysis_required
-    assert r.L_Phi_m == pytest.approx(12.0) and r.Phi2 == pytest.approx(ec.dynamic_factor_phi2(12))
+    assert r.L_Phi_m == pytest.approx(12.0) and r.Phi2 == pytest.approx(ec.dynamic_factor_Phi2(12))
     assert r.load_models == ("HSLM-A", "LM71") and r.delta_zeta_percent == 0.0
     assert r.inputs["sections_m"] == [5.0, 10.0, 15.0]
     comfort = r.governing("comfort_deflection")

@@ -32,7 +32,7 @@ def test_fit_recovers_a_known_additional_damping(dz0, criterion):
     flatness of the misfit near its minimum for the envelope criterion: 2e-6 absolute."""
     b = mt.load_bridge("erri-d214-10m")
     bt = b if dz0 > 0 else b.with_damping(b.damping_ratio + dz0)
-    target = mt.sweep(bt, "ICE2", V, zeta_add=max(dz0, 0.0)).envelope()
+    target = mt.sweep(bt, "ICE2", V, delta_zeta=max(dz0, 0.0)).envelope()
     f = fit_additional_damping(b, "ICE2", speeds=V, criterion=criterion, tbi_envelope=target)
     assert f.delta_zeta == pytest.approx(dz0, abs=2e-6)
     assert f.resonance_in_band and f.resonance_order == 3
@@ -56,7 +56,7 @@ def test_per_resonance_criterion():
     """One dzeta per order k with d f1 / k in the band; the k = 3 one equals the highest-peak fit."""
     v = np.arange(200, 326, 1.0) / 3.6
     b = mt.load_bridge("erri-d214-10m")
-    env = mt.sweep(b, "ICE2", v, zeta_add=0.005).envelope()
+    env = mt.sweep(b, "ICE2", v, delta_zeta=0.005).envelope()
     f = fit_additional_damping(b, "ICE2", speeds=v, criterion="per-resonance", tbi_envelope=env)
     ks = {r.k: r for r in f.per_resonance}
     assert 3 in ks and 4 in ks
@@ -69,7 +69,7 @@ def test_no_resonance_in_band_is_flagged():
     edge, which ERRI D214 excluded; no dzeta is returned."""
     v = np.arange(320, 351, 2.0) / 3.6
     b = mt.load_bridge("erri-d214-10m")
-    env = mt.sweep(b, "ICE2", v, zeta_add=0.003).envelope()
+    env = mt.sweep(b, "ICE2", v, delta_zeta=0.003).envelope()
     f = fit_additional_damping(b, "ICE2", speeds=v, tbi_envelope=env)
     assert not f.resonance_in_band and math.isnan(f.delta_zeta) and "excluded" in f.message
     assert f.to_dict()["delta_zeta_percent"] is None
@@ -140,7 +140,7 @@ def test_contact_loss_is_recorded_in_the_fit():
 def test_contact_flag_is_none_when_the_envelope_is_given():
     """With a precomputed TBI envelope contact was not checked: None, not False."""
     b = mt.load_bridge("erri-d214-10m")
-    env = mt.sweep(b, "ICE2", V, zeta_add=0.004).envelope()
+    env = mt.sweep(b, "ICE2", V, delta_zeta=0.004).envelope()
     f = fit_additional_damping(b, "ICE2", speeds=V, tbi_envelope=env)
     assert f.contact_loss is None and f.to_dict()["contact_loss"] is None and f.message == "ok"
 

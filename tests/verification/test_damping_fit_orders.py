@@ -19,8 +19,8 @@ from modal_tbi.studies.damping_fit import fit_additional_damping
 def test_each_order_gets_its_own_delta_zeta():
     v = np.arange(200, 326, 1.0) / 3.6
     b = mt.load_bridge("erri-d214-10m")
-    low = mt.sweep(b, "ICE2", v, zeta_add=0.003).envelope()
-    high = mt.sweep(b, "ICE2", v, zeta_add=0.006).envelope()
+    low = mt.sweep(b, "ICE2", v, delta_zeta=0.003).envelope()
+    high = mt.sweep(b, "ICE2", v, delta_zeta=0.006).envelope()
     target = np.where(v * 3.6 < 270.0, low, high)
     f = fit_additional_damping(b, "ICE2", speeds=v, criterion="per-resonance", tbi_envelope=target)
     ks = {r.k: r for r in f.per_resonance}

@@ -35,7 +35,11 @@ def erri():
     """ERRI 10 m beam, line speed 160 km/h (the flow chart requires a dynamic analysis without
     an Annex F limit), HSLM-A, 144-192 km/h every 4 km/h, refined."""
     return mt.check(
-        "erri-d214-10m", 160.0, force_dynamic=True, load_models=["HSLM-A"], speed_step_kmh=4.0
+        "erri-d214-10m",
+        160.0 * KMH,
+        force_dynamic=True,
+        load_models=["HSLM-A"],
+        speed_step=4.0 * KMH,
     )
 
 
@@ -62,7 +66,7 @@ def test_deck_acceleration_against_a_single_passage(erri):
     dz = ec.additional_damping_percent(10.0) / 100
     assert erri.delta_zeta_percent == pytest.approx(100 * dz)
     r = mt.simulate(
-        "erri-d214-10m", c.train, c.speed_kmh * KMH, zeta_add=dz, points=np.linspace(0, 10, 201)
+        "erri-d214-10m", c.train, c.speed_kmh * KMH, delta_zeta=dz, points=np.linspace(0, 10, 201)
     )
     peak = max(p.value for p in r.peak_acceleration_obs)
     assert c.value == pytest.approx(peak, rel=1e-3)
@@ -77,10 +81,10 @@ def test_static_limits_against_hand_values(erri):
     EI, L = 3.80312e9, 10.0
     w = sum(2 * 250e3 * a * (3 * L**2 - 4 * a**2) / (48 * EI) for a in (2.6, 4.2))
     w += 2 * 80e3 * (150 * 1.8**2 - 1.8**4) / (48 * EI)
-    phi2 = 1.44 / (np.sqrt(10.0) - 0.2) + 0.82
-    assert erri.Phi2 == pytest.approx(phi2, rel=1e-12)
+    Phi2 = 1.44 / (np.sqrt(10.0) - 0.2) + 0.82
+    assert erri.Phi2 == pytest.approx(Phi2, rel=1e-12)
     comfort = next(c for c in erri.checks if c.check == "comfort_deflection")
-    assert comfort.value == pytest.approx(phi2 * w * 1e3, rel=1e-5)
+    assert comfort.value == pytest.approx(Phi2 * w * 1e3, rel=1e-5)
     ratio = a2.comfort_span_to_deflection(10.0, 160.0)
     assert ratio == pytest.approx(max(0.7 * 900.0, 600.0))  # the 160 km/h curve's plateau
     assert comfort.limit == pytest.approx(L / ratio * 1e3)
@@ -99,11 +103,11 @@ def test_design_comparison_recomputed(erri):
     c = next(c for c in erri.checks if c.check == "dynamic_factor_moment")
     speeds = np.arange(144.0, 192.01, 0.25) * KMH
     le = mt.load_effects(
-        "erri-d214-10m", "HSLM-A", speeds, zeta_add=ec.additional_damping_percent(10) / 100
+        "erri-d214-10m", "HSLM-A", speeds, delta_zeta=ec.additional_damping_percent(10) / 100
     )
     n0 = float(mt.load_bridge("erri-d214-10m").modes(1).f[0])
-    phi2 = ec.irregularity_factor(10.0, n0, 40.0)
-    design = le.moment[:, :, 0].max(axis=1) + 0.5 * phi2 * le.moment_static[:, 0]
+    phi_double_prime = ec.irregularity_factor(10.0, n0, 40.0)
+    design = le.moment[:, :, 0].max(axis=1) + 0.5 * phi_double_prime * le.moment_static[:, 0]
     assert c.value == pytest.approx(design.max() / 1e3, rel=5e-4)
     assert c.train == le.train_names[int(np.argmax(design))]
     lm = lm71_static("erri-d214-10m", [5.0], "moment")["value"][0]
@@ -138,7 +142,7 @@ def test_end_rotations_take_the_dynamic_value(erri):
 def test_exempt_bridge_runs_no_dynamic_analysis():
     """V = 160 km/h, (v/n0)_lim = 5 m > 44.4 / 9.7 = 4.58 m: not required; the checks are
     the static ones (deflection, comfort deflection, end rotations) under LM71 x Phi."""
-    r = mt.check("erri-d214-10m", 160.0, annex_f_limit_m=5.0)
+    r = mt.check("erri-d214-10m", 160.0 * KMH, annex_f_limit=5.0)
     assert not r.dynamic_analysis_required and not r.dynamic_analysis_run
     assert r.load_models == ("LM71",) and r.speeds_kmh is None
     assert {c.check for c in r.checks} == {"deflection", "comfort_deflection", "end_rotation"}
@@ -151,13 +155,13 @@ def test_variants_tbi_and_options():
     damping for prestressed concrete at 10 m: 1.0 + 0.07 x 10 = 1.7 %."""
     r = mt.check(
         "erri-d214-10m",
-        160.0,
+        160.0 * KMH,
         force_dynamic=True,
         load_models=["HSLM-A"],
         trains=["ICE2"],
-        tbi=["RB2"],
+        vehicle_models=["RB2"],
         mass_factors=[0.9, 1.1],
-        speed_step_kmh=8.0,
+        speed_step=8.0 * KMH,
         sleepers=0.6,
         bridge_type="prestressed-concrete",
         comfort_level="good",
@@ -175,18 +179,19 @@ def test_variants_tbi_and_options():
 @pytest.mark.parametrize(
     "kwargs, name",
     [
-        (dict(line_speed_kmh=0.0), "line_speed_kmh"),
+        (dict(line_speed=0.0), "line_speed"),
         (dict(track="slab"), "track"),
-        (dict(tbi=["XX"]), "tbi"),
+        (dict(vehicle_models=["XX"]), "vehicle_models"),
         (dict(mass_factors=[0.0]), "mass_factors"),
         (dict(sections=[12.0]), "sections"),
         (dict(load_models=["LM2"]), "load_models"),
-        (dict(line_speed_kmh=100.0), "line_speed_kmh"),  # 1.2 V = 120 < 144 km/h
+        (dict(line_speed=100.0 * KMH), "line_speed"),  # 1.2 V = 120 < 144 km/h
+        (dict(line_speed=300.0), "line_speed"),  # 300 m/s: km/h given to the API
         (dict(comfort_level="fine"), "comfort_level"),
     ],
 )
 def test_bad_input_is_one_line(kwargs, name):
-    args = dict(bridge="erri-d214-10m", line_speed_kmh=250.0)
+    args = dict(bridge="erri-d214-10m", line_speed=250.0 * KMH)
     args.update(kwargs)
     with pytest.raises(InvalidModelError, match=name) as exc:
         mt.check(**args)
@@ -199,11 +204,11 @@ def test_fitted_delta_zeta_on_request():
     value) replaces eq. (6.13)'s 0.33 %; without a train with vehicle data it is an error."""
     r = mt.check(
         "erri-d214-10m",
-        300.0,
+        300.0 * KMH,
         load_models=["HSLM-A"],
         trains=["ICE2"],
         fit_delta_zeta="SIM",
-        speed_step_kmh=4.0,
+        speed_step=4.0 * KMH,
     )
     fit = mt.fit_additional_damping(
         "erri-d214-10m", "ICE2", "SIM", np.arange(144.0, 360.1, 4.0) * KMH
@@ -212,4 +217,4 @@ def test_fitted_delta_zeta_on_request():
     assert round(r.delta_zeta_percent, 2) == 0.60
     assert any("fitted with SIM on ICE2" in n for n in r.notes)
     with pytest.raises(InvalidModelError, match="fit_delta_zeta"):
-        mt.check("erri-d214-10m", 300.0, load_models=["HSLM-A"], fit_delta_zeta="SIM")
+        mt.check("erri-d214-10m", 300.0 * KMH, load_models=["HSLM-A"], fit_delta_zeta="SIM")

@@ -27,7 +27,7 @@ CASES = [
 
 @pytest.mark.parametrize("bridge, speed, structure, models", CASES)
 def test_catalogue_check(bridge, speed, structure, models):
-    r = mt.check(bridge, speed)
+    r = mt.check(bridge, speed * KMH)
     assert r.dynamic_analysis_required and "> 200 km/h" in r.decision[0]
     assert r.inputs["structure"] == structure and r.load_models == models
     assert r.speeds_kmh == pytest.approx((144.0, 1.2 * speed))
@@ -41,7 +41,7 @@ def test_catalogue_check(bridge, speed, structure, models):
             bridge,
             "HSLM-A",
             np.arange(144.0, 360.5, 1.0) * KMH,
-            zeta_add=dz / 100,
+            delta_zeta=dz / 100,
             deck_max="envelope",
             refine=True,
         )

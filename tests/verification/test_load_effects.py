@@ -106,9 +106,11 @@ def test_mode_acceleration_converges_with_three_modes():
     v = [307.17 * KMH]
     ma3 = mt.load_effects("erri-d214-10m", "ICE2", v, n_modes=3).moment[0, 0, 0]
     ma10 = mt.load_effects("erri-d214-10m", "ICE2", v, n_modes=10).moment[0, 0, 0]
-    plain3 = mt.load_effects("erri-d214-10m", "ICE2", v, n_modes=3, method="modal").moment[0, 0, 0]
+    plain3 = mt.load_effects("erri-d214-10m", "ICE2", v, n_modes=3, summation="modal").moment[
+        0, 0, 0
+    ]
     plain50 = mt.load_effects(
-        "erri-d214-10m", "ICE2", v, n_modes=50, method="modal", samples_per_period=8
+        "erri-d214-10m", "ICE2", v, n_modes=50, summation="modal", history_samples_per_period=8
     ).moment[0, 0, 0]
     assert abs(ma3 / plain50 - 1) < 0.01
     assert abs(plain3 / plain50 - 1) > 3 * abs(ma3 / plain50 - 1)
@@ -126,11 +128,12 @@ def test_result_summary_and_bad_input():
     assert row["max_kNm"] == pytest.approx(r.moment[0, iv, 0] / 1e3)
     assert row["phi_dyn"] == pytest.approx(r.moment[0, iv, 0] / r.moment_static[0, 0] - 1)
     assert (
-        row["speed_kmh"] == pytest.approx([200.0, 300.0][iv]) and d["method"] == "mode-acceleration"
+        row["speed_kmh"] == pytest.approx([200.0, 300.0][iv])
+        and d["summation"] == "mode-acceleration"
     )
     for kw, match in (
-        (dict(method="fem"), "method="),
-        (dict(samples_per_period=4), "samples_per_period="),
+        (dict(summation="fem"), "summation="),
+        (dict(history_samples_per_period=4), "history_samples_per_period="),
     ):
         with pytest.raises(mt.InvalidModelError, match=match):
             mt.load_effects("erri-d214-10m", tr, [50.0], **kw)
@@ -164,7 +167,7 @@ def test_one_fast_axle_against_the_closed_form():
     assert np.argmax(np.abs(plain)) > np.searchsorted(t, L / v)  # the peak is after the exit
     one = mt.regular_train(1, 1.0, P)
     for method, ref in (("modal", plain), ("mode-acceleration", ma)):
-        r = mt.load_effects(beam, one, [v], sections=[x], n_modes=3, method=method)
+        r = mt.load_effects(beam, one, [v], sections=[x], n_modes=3, summation=method)
         assert r.moment[0, 0, 0] == pytest.approx(np.abs(ref).max(), rel=1e-3), method
 
 

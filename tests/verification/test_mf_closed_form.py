@@ -169,10 +169,10 @@ def test_simply_supported_frequencies_exact():
     np.testing.assert_allclose(ms.modal_mass, MU * L / 2, rtol=1e-12)
 
 
-def test_zeta_add_reduces_resonance():
+def test_delta_zeta_reduces_resonance():
     """Extra damping lowers a resonance peak roughly in proportion 1/zeta for long trains."""
     v = np.arange(410, 425, 0.5) / 3.6
     r0 = mt.sweep("erri-d214-10m", "HSLM-A7", v)
-    r1 = mt.sweep("erri-d214-10m", "HSLM-A7", v, zeta_add=0.01)
+    r1 = mt.sweep("erri-d214-10m", "HSLM-A7", v, delta_zeta=0.01)
     assert r1.peak() < 0.8 * r0.peak()
     assert r1.info.damping_ratio[0] == pytest.approx(0.02)

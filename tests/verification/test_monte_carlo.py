@@ -166,7 +166,9 @@ def test_smooth_row_is_the_smooth_track_sweep_and_profiles_differ(serial_run):
     L_phi = ec.determinant_length([10.0])
     n0 = serial_run.info["n0_hz"]
     assert n0 == pytest.approx(float(mt.load_bridge(BRIDGE).modes().f[0]), rel=1e-12)
-    assert serial_run.phi2[0] == pytest.approx(ec.irregularity_factor(L_phi, n0, SPEEDS[0]))
+    assert serial_run.phi_double_prime[0] == pytest.approx(
+        ec.irregularity_factor(L_phi, n0, SPEEDS[0])
+    )
     doc = json.loads(json.dumps(serial_run.to_dict()))
     assert doc["n_realisations"] == 3
     assert set(doc["quantities"]) >= {"acceleration", "displacement", "load_ratio"}
@@ -210,7 +212,7 @@ def test_monte_carlo_cli(tmp_path, capsys):
     doc = json.loads(capsys.readouterr().out)
     assert rc == 0 and doc["n_realisations"] == 2 and doc["spectrum"] == "german-low"
     assert json.loads(out.read_text())["seed"] == 0
-    assert math.isfinite(doc["phi2"][0])
+    assert math.isfinite(doc["phi_double_prime"][0])
 
 
 @pytest.mark.parametrize(
@@ -260,8 +262,10 @@ def test_model_names_are_canonical_and_multi_span_bridges_get_their_own_l_phi():
     assert r.model == "SIM"
     L_phi = ec.determinant_length([17.4, 20.3, 19.3], continuous=True)  # Table 6.2: 24.7 m
     assert r.info["determinant_length_m"] == pytest.approx(L_phi)
-    assert r.phi2[0] == pytest.approx(ec.irregularity_factor(L_phi, r.info["n0_hz"], v[0]))
+    assert r.phi_double_prime[0] == pytest.approx(
+        ec.irregularity_factor(L_phi, r.info["n0_hz"], v[0])
+    )
     fe = monte_carlo("ava-fe", _train(), v, "SIM", "german-low", 2, executor="serial")
     assert fe.static_displacement > 0
     series = monte_carlo("series-3x10m", _train(), v, "SIM", "german-low", 2, executor="serial")
-    assert series.phi2_check()["conservative"] is None
+    assert series.phi_double_prime_check()["conservative"] is None

@@ -81,7 +81,7 @@ def test_bad_input():
     with pytest.raises(InvalidModelError, match="decks"):
         mt.SpanSeries([mt.ContinuousBeam([10, 10], 1e9, 1e4)])
     with pytest.raises(InvalidModelError, match="bridge"):
-        mt.check(mt.SpanSeries([D1, D2]), 250.0)
+        mt.check(mt.SpanSeries([D1, D2]), 250.0 * KMH)
 
 
 def test_series_toml(tmp_path):
