@@ -1,12 +1,16 @@
 """Public analyses: one passage (`simulate`) and speed sweeps (`sweep`).
 
-- `setup`: bridge, modes, damping and output points shared by every analysis; input checks;
-- `solve`: the one dispatch from a load model (`solvers.load_models`) to its solver;
-- `simulate`, `sweep`: the analyses;
-- `speeds`: ``START:STOP:STEP`` / ``V1,V2,...`` speed text in km/h -> m/s.
-
 Load models: ``"MF"`` (moving forces, exact closed form) and the interaction models ``"MM"``,
-``"QC"``, ``"SIM"``, ``"RB1"``, ``"RB2"`` (see `modal_tbi.solvers.load_models`).
+``"QC"``, ``"SIM"``, ``"RB1"``, ``"RB2"`` (see `modal_tbi.solvers.load_models`).  Both analyses
+take a track ``irregularity`` for the interaction models (`modal_tbi.excitation`).
+
+- ``setup``: bridge, modes, damping and output points shared by every analysis; input checks
+- ``solve``: the one dispatch from a load model (`solvers.load_models`) to its solver
+- ``simulate``: one passage at one speed: time history and exact peaks
+- ``sweep``: speed sweeps: peaks per speed, train and load model; the time-step check
+- ``refine``: adaptive refinement in speed of every local maximum of a sweep (``refine=True``)
+- ``load_effects``: bending moments, shears and deflections by the mode-acceleration method
+- ``speeds``: ``START:STOP:STEP`` / ``V1,V2,...`` speed text in km/h -> m/s; default speed bands
 """
 
 from .._limits import Limits

@@ -1,14 +1,13 @@
 """Bridge models and their catalogue.
 
-- `beams`: simply supported and spring-supported (portal-frame equivalent) Euler–Bernoulli
-  beams, each giving its `ModeSet` by the EN 1991-2 mode rule (or a count / cut-off);
-- `continuous`: continuous multi-span beams on rigid or elastic supports (`ContinuousBeam`);
-- `series`: independent decks one after another (`SpanSeries`);
-- `catalogue`: the catalogue bridges (one TOML file each in ``data/bridges``) and the bridge
-  TOML format.
+Every bridge gives its `ModeSet` by the EN 1991-2 mode rule (or a count / cut-off).
 
-- `table`: modes tabulated along the track line, e.g. exported from an FE program
-  (`ModalTable`).
+- ``beams``: simply supported and spring-supported (portal-frame equivalent) single spans
+- ``continuous``: continuous multi-span beams on rigid or elastic supports (`ContinuousBeam`)
+- ``series``: decks one after another, independent or spring-coupled at the joints (`SpanSeries`)
+- ``table``: modes tabulated along the track line, e.g. exported from an FE program (`ModalTable`)
+- ``statics``: static influence lines of bending moment, shear and deflection of a single span
+- ``catalogue``: the catalogue bridges (one TOML file each in ``data/bridges``), the TOML format
 """
 
 from .beams import SimplySupportedBeam, SpringSupportedBeam, Support

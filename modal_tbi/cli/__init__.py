@@ -1,12 +1,12 @@
 """Command-line interface ``modal-tbi <command> ...``: text in, files out; no physics here.
 
-- `parser`: the argument parser (commands and flags are a contract);
-- `commands`: one function per sub-command, each calling one API function;
-- `main`: the entry point and its exit codes.
+`main` (defined here) is the entry point and gives the exit codes: 0 success; 2 bad input (the
+package's own input errors, `InvalidModelError` and its kinds, argparse usage errors, and a file
+the system refuses to read or write); 130 Ctrl-C; 1 a solver failure (`SolverError`) or an
+internal error (any other exception: one line saying so, the traceback with ``--debug``).
 
-Exit codes: 0 success; 2 bad input (the package's own input errors, `InvalidModelError` and its
-kinds, argparse usage errors, and a file the system refuses to read or write); 130 Ctrl-C; 1 a solver failure (`SolverError`) or an internal error (any
-other exception: one line saying so, the traceback with ``--debug``).
+- ``parser``: the argument parser (sub-commands and flags are a contract with users' scripts)
+- ``commands``: one function per sub-command, each calling one API function
 """
 
 from __future__ import annotations

@@ -1,7 +1,10 @@
-"""Track excitation (the room for track irregularities and rail profiles).
+"""Track excitation: vertical track profiles r(x) and their application at the wheels.
 
-Layer 2, above `bridges` and `trains`, below `solvers`: profiles r(x) along the track that the
-interaction solvers will apply at every wheel (`profiles`: deterministic shapes, sampled
-profiles, random profiles from the German and FRA spectra; issue 14, first part, not yet
-coupled to the solvers).
+Above `bridges` and `trains`, below `solvers`.  The interaction solvers apply a profile at
+every wheel (``w_j = deck + r(x_j)``): `simulate` and `sweep` take it as ``irregularity=``
+(moving forces refuse one), `studies.monte_carlo` draws random ones.
+
+- ``profiles``: profiles with r, r', r'': sinusoid, dip, step, sampled, German and FRA spectra
+- ``track``: `Irregularity`: a profile with its lead-in fade and fast tabulated evaluation
+- ``io``: profile files (TOML, CSV), the shipped example profiles, spectra by name
 """

@@ -1,6 +1,10 @@
-"""Bridge modes: the `ModeShapes` protocol the solvers use (`base`) and its closed-form
-segment-chain implementation (`chain`: exact Euler–Bernoulli segments, Wittrick–Williams
-root count).  Tabulated FE shapes join here as another implementation.
+"""Bridge modes: the `ModeShapes` protocol the solvers use and its implementations.
+
+- ``base``: the `ModeShapes` protocol (frequencies, modal masses, damping, shapes, EI)
+- ``chain``: `ModeSet` of exact Euler–Bernoulli segment chains, Wittrick–Williams root count
+- ``table``: tabulated (FE) mode shapes fitted as a `ModeSet` in the segment basis (`fit_table`)
+- ``approach``: the track line: shapes continued over the approaches where a deck end moves
+- ``rail``: the rail path: the rails' image of each shape over the deck ends and joints
 """
 
 from .base import ModeShapes

@@ -3,9 +3,10 @@
 Every function accepts an optional `ax`, returns the Axes, never calls ``plt.show()`` and never
 writes files (`save` is for the command line); units for display come from `units.QUANTITIES`.
 
-- `responses`: sweep envelopes with the EN limits, time histories, mode shapes;
-- `studies`: the additional-damping fit and curve, factorial effects, span sweeps;
-- `report`: the design check's self-contained HTML report and its figures.
+- ``base``: shared helpers: axes creation, labels from `units.QUANTITIES`, `save`
+- ``responses``: sweep envelopes with the EN limits, time histories, passages, mode shapes
+- ``studies``: damping fit and curve, factorial effects, span sweeps, Monte Carlo
+- ``report``: the design check's self-contained HTML report and its figures
 """
 
 from .base import save

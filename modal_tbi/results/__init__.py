@@ -1,8 +1,12 @@
 """Result objects: typed attributes in SI units; unit conversion only in their writers.
 
-`TimeResponse` (one passage), `SweepResult` (a speed sweep, per load model a `ModelSweep`),
-`Peak`, `RefinedPeak` (a maximum located between grid speeds) and `RunInfo`.  `.plot()` delegates lazily to `modal_tbi.plotting` (the one declared
-upward import of this layer).
+`.plot()` delegates lazily to `modal_tbi.plotting` (the declared upward imports of this layer,
+in `responses` and `monte_carlo`).
+
+- ``responses``: `TimeResponse`, `SweepResult`, `ModelSweep`, `Peak`, `RefinedPeak`, `RunInfo`
+- ``load_effects``: `LoadEffects`: moments, shears, deflections and dynamic factors over speeds
+- ``design``: `CheckResult` of the EN 1991-2 / EN 1990 A2 design check, its JSON contract
+- ``monte_carlo``: `MonteCarloResult` of a Monte Carlo study over random track profiles
 """
 
 from .load_effects import LoadEffects

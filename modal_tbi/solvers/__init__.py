@@ -1,12 +1,11 @@
 """Solvers on modal coordinates.
 
-- `events`: the speed-independent axle events;
-- `moving_forces`: the exact closed-form moving-force solution, vectorised over speeds;
-- `peaks`: peak search over time on exact solutions; `PeakResult`, the result type of every
-  solver; the exact free-vibration peaks after the train has left;
-- `interaction`: the coupled train–bridge problem, its fixed-step and ivp integrators and the
-  vehicle systems;
-- `load_models`: the one registry of load models (MF, MM, QC, SIM, RB1, RB2).
+- ``events``: the speed-independent axle events
+- ``moving_forces``: the exact closed-form moving-force solution, vectorised over speeds
+- ``peaks``: exact peak search in time; `PeakResult` of every solver; free-vibration peaks
+- ``load_models``: the one registry of load models (MF, MM, QC, SIM, RB1, RB2)
+- ``_compiled``: optional numba kernels of the moving-force peak search (numpy stays reference)
+- ``interaction/``: the coupled train–bridge problem, its integrators and the vehicle systems
 """
 
 from .events import Events, build_events

@@ -1,6 +1,7 @@
-"""Statistics for studies: two-level factorial designs, effects and Lenth's method (`doe`).
+"""Statistics for studies.
 
-Monte Carlo statistics of random track irregularities join here.
+- ``doe``: two-level full and fractional factorial designs, effects, aliases, Lenth's method
+- ``montecarlo``: Monte Carlo sample statistics: mean, deviation, fractile, their intervals
 """
 
 from .doe import (

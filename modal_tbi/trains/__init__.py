@@ -1,12 +1,16 @@
-"""Trains: the model (`model`: axles, vehicles, vehicle data, train sets), the formation rules
-(`formations`: HSLM-A, ICE 2, Eurostar, regular trains), the data files (`io`: catalogue TOML,
-user TOML/CSV) and the catalogue (`catalogue`: names -> trains).
+"""Trains: axles, vehicles and their data, built by rules from sourced data files.
 
 A train is a sequence of axles.  Axle ``j`` sits a distance ``a_j`` [m] behind the train's first
 axle (``a_0 = 0``, ascending) and carries a static load ``P_j`` [N].  Axles are grouped into
 `Vehicle` objects (power cars, carriages, bogies of articulated rakes) that can carry the
 `VehicleData` a train–bridge interaction model needs.  Several trains analysed as an envelope
 (e.g. HSLM-A1 ... A10) form a `TrainSet`.  SI units inside: m, N, kg, s.
+
+- ``model``: axles, vehicles, vehicle data, trains and train sets
+- ``formations``: the formation rules: HSLM-A, HSLM-B, ICE 2, Eurostar, coach and regular trains
+- ``freight``: freight wagons and locomotives, trains of N wagons, EN 1991-2 fatigue trains
+- ``io``: train data files: the catalogue TOML readers, user TOML/CSV (read and write)
+- ``catalogue``: the catalogue: names -> trains, discovered from the data files
 """
 
 from .catalogue import CATALOGUE_NAMES, list_trains, load_train

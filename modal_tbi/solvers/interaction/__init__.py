@@ -1,12 +1,13 @@
 """Coupled train–bridge interaction (TBI): vehicle systems, the coupled problem and its two
 integrators.
 
-- `vehicles`: the vehicle side (MM, QC, SIM, RB1, RB2 built from the train's vehicle data);
-- `problem`: `CoupledProblem`, a bridge's modes and a train's vehicle system, no loss of
-  contact, convective terms switchable;
-- `fixed_step`: the fast path batched over speeds (exact MF part + first-order-hold bridge
-  propagation + Newmark vehicles), with its step rule and its speed chunking over processes;
-- `ivp`: the `solve_ivp` reference for one speed.
+- ``vehicles``: the vehicle side: MM, QC, SIM, RB1, RB2 (articulated rakes too) from vehicle data
+- ``problem``: `CoupledProblem`: modes + vehicle system, no loss of contact, track profile
+- ``contact``: a linear wheel–rail contact spring under every wheel (bilateral)
+- ``fixed_step``: the fast path batched over speeds (exact MF part, FOH bridge, Newmark vehicles)
+- ``ivp``: the `solve_ivp` reference for one speed
+- ``_tracking``: what the integrators keep while stepping: running peaks, contact, histories
+- ``_compiled``: the fixed-step time loop as an optional numba kernel (numpy stays reference)
 """
 
 from ..peaks import PeakResult, TBIPeaks
