@@ -39,6 +39,35 @@ def test_support_validation_and_mechanism():
         )
 
 
+def test_support_rejects_an_infinite_mass_length():
+    """A support's `mass_length` is a length over which the mass is spread: it must be finite
+    (``inf`` is allowed for the stiffnesses only, as the docstring and the error say).
+
+    Reference: the documented contract of `Support` (no tolerance: an exception or not)."""
+    import math
+
+    with pytest.raises(mt.InvalidModelError, match="mass_length"):
+        mt.Support(mass=1.0, mass_length=math.inf)
+    with pytest.raises(mt.InvalidModelError, match="mass="):
+        mt.Support(mass=math.inf, mass_length=1.0)
+
+
+def test_support_rejects_a_non_number():
+    """A non-numeric support value is an `InvalidModelError` naming it (not a TypeError raised
+    while building the message). Reference: the documented contract (no tolerance)."""
+    with pytest.raises(mt.InvalidModelError, match="k_v='stiff'"):
+        mt.Support(k_v="stiff")
+
+
+def test_bridge_values_that_would_overflow_are_refused():
+    """span 1e200 overflowed in the mode solver (OverflowError, exit 1), mass 1e-100 gave
+    negative repeat counts in the peak search."""
+    with pytest.raises(InvalidModelError, match="span=1e\\+200"):
+        mt.SimplySupportedBeam(span=1e200, EI=1e10, mass_per_length=1e4, damping_ratio=0.01)
+    with pytest.raises(InvalidModelError, match="mass_per_length"):
+        mt.SimplySupportedBeam(span=10, EI=1e10, mass_per_length=1e-100, damping_ratio=0.01)
+
+
 def test_en_mode_rule():
     """Default modes: every mode up to max(30 Hz, 1.5 f1, f3) (EN 1991-2, 6.4.6.5(3))."""
     ms = mt.load_bridge("erri-d214-10m").modes()

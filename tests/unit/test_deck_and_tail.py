@@ -23,6 +23,8 @@ from modal_tbi.solvers.peaks import _group_max, peaks
 from modal_tbi.trains import load_train
 from modal_tbi.units import KMH
 
+BRIDGE, TRAIN = "erri-d214-10m", "ICE2"
+
 pytestmark = pytest.mark.filterwarnings("ignore::modal_tbi.errors.SpeedRangeEdgeWarning")
 
 
@@ -236,6 +238,25 @@ def test_envelope_keeps_the_users_points_exact():
     assert np.all(np.isfinite(got))
     np.testing.assert_allclose(got, alone.results["MF"].acceleration, rtol=1e-12)
     assert np.isnan(env.results["MF"].acceleration).any()  # other grid points were pruned
+
+
+def test_deck_max_with_points_keeps_the_points_and_their_response():
+    """``deck_max=True`` with ``points`` adds the points to the deck grid (union), and the
+    response there is the one computed for the points alone.
+
+    Reference: the same passage with ``points=[x]`` and no deck grid (the modal response at a
+    point does not depend on the other output points), so agreement is to round-off
+    (atol 1e-12 of the peak)."""
+    L = mt.load_bridge(BRIDGE).span
+    x = 0.37 * L  # not on the 51-point deck grid
+    r = mt.simulate(BRIDGE, TRAIN, 250 / 3.6, points=[x], deck_max=True)
+    assert r.x_obs.size == 52 and np.any(r.x_obs == x)
+    r1 = mt.simulate(BRIDGE, TRAIN, 250 / 3.6, points=[x])
+    i = int(np.nonzero(r.x_obs == x)[0][0])
+    a, a1 = np.asarray(r.acceleration), np.asarray(r1.acceleration)
+    col = a[i] if a.shape[0] == r.x_obs.size else a[:, i]
+    ref = a1[0] if a1.shape[0] == 1 else a1[:, 0]
+    np.testing.assert_allclose(col, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
 
 
 def test_dt_of_an_interaction_model_is_refused():

@@ -1,6 +1,8 @@
 """Unit tests (T1) of the coupled train-bridge layer (`solvers.interaction`): the coupled
 problem, the exact first-order-hold bridge propagation and the fixed-step integrator in the
-limit where it must reduce to the exact moving-force solution.
+limit where it must reduce to the exact moving-force solution; the position of the smallest
+contact ratio, the running-peak refinement (`_tracking`), the sampled peaks and the options of
+the ``ivp`` path.
 
 Each test states what it guards and where its tolerance comes from.
 """
@@ -18,6 +20,8 @@ from modal_tbi.solvers.interaction import CoupledProblem, PeakResult, fixed_step
 from modal_tbi.solvers.load_models import build_vehicle_system
 from modal_tbi.solvers.moving_forces import solve_modal, time_history
 from modal_tbi.solvers.peaks import peaks
+
+BRIDGE, TRAIN = "erri-d214-10m", "ICE2"
 
 L, EI, MU = 10.0, 3.8e9, 1.0e4
 SCALED = (
@@ -199,3 +203,98 @@ def test_peak_result_fields(model, ms):
     )
     assert mf.min_contact_ratio is None and mf.max_body_acc is None and mf.dt is None
     assert mf.n_steps == 0 and mf.acceleration.shape == (2, 1)
+
+
+def test_min_contact_position_is_where_the_recorded_minimum_occurs():
+    """``min_contact_x`` (and ``min_contact_axle``, ``min_contact_ratio``) of the fixed-step
+    path are the position on the span, the axle and the value of the smallest F_j / P_j in the
+    recorded history of the same run.
+
+    Reference: hand computation from the recorded history (contact forces of every axle at
+    every step, P_j off the span; train position s = v t; axle j at x = s - a_j). Same samples,
+    so the values agree to round-off: 1e-9 m on x (s = v t vs. (k + 1) ds)."""
+    ms = mt.load_bridge(BRIDGE).modes(n_modes=3)
+    L = mt.load_bridge(BRIDGE).span
+    vs = build_vehicle_system(mt.load_train(TRAIN), "SIM")
+    pb = CoupledProblem(ms, vs, ms.damping_ratio)
+    v = np.array([250 / 3.6])
+    r = fixed_step(pb, v, ms.phi([0.5 * L]).T, record=True)
+    h = r.history
+    ratio = np.asarray(h["contact"]) / np.asarray(vs.P, dtype=float)[:, None]
+    j, k = np.unravel_index(np.argmin(ratio), ratio.shape)
+    assert ratio[j, k] < 1.0  # the minimum is on the span (off the span F_j = P_j)
+    assert r.min_contact_ratio[0] == pytest.approx(ratio[j, k], rel=1e-12)
+    assert int(r.min_contact_axle[0]) == j
+    x_ref = v[0] * h["t"][k] - vs.axle_positions[j]
+    assert 0.0 < x_ref < L
+    assert r.min_contact_x[0] == pytest.approx(x_ref, abs=1e-9)
+
+
+def test_peak_tracker_refinement_exact_for_a_parabola_and_none_at_the_ends():
+    """`PeakTracker.refine`: the parabola through the three samples around the maximum is exact
+    for a quadratic response, and a maximum at the last sample (no right neighbour) is left as
+    sampled (no extrapolation past the data).
+
+    Reference: hand computation. y(t) = 1 - (t - 0.21)^2 sampled at t = 0.1, 0.2, 0.3 has its
+    vertex at t = 0.21, value 1 (exact for a parabola: rtol 1e-12, round-off). The rising samples
+    1, 2, 3 have their maximum 3 at t = 0.3 exactly (a refinement with a missing neighbour taken
+    as 0 would give 3.125 at t = 0.275)."""
+    from modal_tbi.solvers.interaction._tracking import PeakTracker
+
+    dt = np.array([0.1])
+    pt = PeakTracker(1, 1)
+    for t in (0.1, 0.2, 0.3, 0.4):
+        pt.update(np.array([[1.0 - (t - 0.21) ** 2]]), np.array([t]))
+    pt.refine(dt)
+    assert pt.best[0, 0] == pytest.approx(1.0, rel=1e-12)
+    assert pt.best_t[0, 0] == pytest.approx(0.21, rel=1e-12)
+
+    pt = PeakTracker(1, 1)
+    for t, y in ((0.1, 1.0), (0.2, 2.0), (0.3, 3.0)):
+        pt.update(np.array([[y]]), np.array([t]))
+    pt.refine(dt)
+    assert pt.best[0, 0] == 3.0 and pt.best_t[0, 0] == 0.3
+
+
+def test_coupled_problem_ivp_forwards_its_options():
+    """`CoupledProblem.ivp(..., **options)` is `ivp(pb, ..., **options)`: the options (here
+    the sampling density) reach the solver.
+
+    Reference: the module-level `ivp` called with the same options (same computation: equal
+    to round-off, rtol 1e-12), and it differs from the default-options result (so dropping
+    the options is seen)."""
+    from modal_tbi.solvers.interaction.ivp import ivp
+
+    ms = mt.load_bridge(BRIDGE).modes(n_modes=2)
+    L = mt.load_bridge(BRIDGE).span
+    # two vehicles of the train: the forwarding does not depend on the train's length, and
+    # three ivp passages of the whole train cost ~40 s
+    vs = build_vehicle_system(mt.Train("two", mt.load_train(TRAIN).vehicles[:2]), "SIM")
+    pb = CoupledProblem(ms, vs, ms.damping_ratio)
+    phi = ms.phi([0.5 * L]).T
+    opts = dict(rtol=1e-6, samples_per_period=7.0)
+    a = pb.ivp(250 / 3.6, phi, **opts).acceleration
+    b = ivp(pb, 250 / 3.6, phi, **opts).acceleration
+    c = ivp(pb, 250 / 3.6, phi).acceleration
+    np.testing.assert_allclose(a, b, rtol=1e-12)
+    assert not np.allclose(a, c, rtol=1e-9, atol=0)
+
+
+def test_ivp_sampled_peak_at_the_last_or_first_sample_is_that_sample():
+    """The ivp path's sampled peaks: a maximum at the first or last sample has one neighbour
+    and is taken as it is (no parabola), an inner one is the vertex of the parabola through
+    its neighbours.  Reference: hand values (a rising ramp ends at 3; the samples of -(t-1)^2
+    + 4 at t = 0, 0.5, 1.5 have their vertex 4 at t = 1).  Killed mutant: the clip bound of
+    the neighbours' index moved past the end (IndexError at the last sample)."""
+    from modal_tbi.solvers.interaction.ivp import _sampled_peaks
+
+    t = np.array([0.0, 1.0, 2.0])
+    ramp = np.array([[1.0], [2.0], [3.0]])  # (n_t, n_m): one mode, phi = 1
+    best, best_t = _sampled_peaks(t, ramp, ramp[::-1], np.ones((1, 1)), 1.0)
+    assert best[0][0, 0] == 3.0 and best_t[0][0, 0] == 2.0  # last sample
+    assert best[2][0, 0] == 3.0 and best_t[2][0, 0] == 0.0  # first sample
+    t = np.array([0.0, 0.5, 1.0])
+    y = -((t + 0.25 - 1.0) ** 2) + 4.0  # samples at tau = -0.75, -0.25, 0.25 around the vertex
+    best, best_t = _sampled_peaks(t, y[:, None], y[:, None], np.ones((1, 1)), 0.5)
+    assert best[0][0, 0] == pytest.approx(4.0, rel=1e-12)
+    assert best_t[0][0, 0] == pytest.approx(0.75, abs=1e-12)

@@ -19,6 +19,7 @@ from modal_tbi.solvers import moving_forces as mf_module
 from modal_tbi.solvers.events import build_events
 from modal_tbi.solvers.moving_forces import solve_modal, time_history
 from modal_tbi.solvers.peaks import free_vibration_peaks, parabolic_peak, peaks
+from modal_tbi.units import KMH
 
 L_SS, EI_SS, MU_SS = 10.0, 3.8e9, 1.0e4
 L_SP = 12.0
@@ -318,3 +319,15 @@ def test_peak_search_is_a_true_maximum(ss):
             np.testing.assert_allclose(at, val[iv], rtol=1e-12)
             assert np.all(dense <= val[iv] * (1 + 1e-12))
             assert np.all(dense >= val[iv] * (1 - 5e-4))
+
+
+def test_response_at_a_support_is_zero():
+    """x = 0 on a simply supported beam is a node of every mode: the exact response is 0 (was
+    a zero-size reduction, exit 1)."""
+    r = mt.sweep("erri-d214-10m", "regular:3,20,170", np.array([200.0, 210.0]) * KMH, points=[0.0])
+    assert np.all(r.results["MF"].acceleration == 0.0)
+    assert np.all(r.results["MF"].displacement == 0.0)
+    both = mt.sweep("erri-d214-10m", "regular:3,20,170", [200 * KMH], points=[0.0, 5.0])
+    mid = mt.sweep("erri-d214-10m", "regular:3,20,170", [200 * KMH], points=[5.0])
+    assert both.results["MF"].acceleration[0, 0, 0] == 0.0
+    assert both.results["MF"].acceleration[0, 1, 0] == mid.results["MF"].acceleration[0, 0, 0]

@@ -7,6 +7,7 @@ import shutil
 import numpy as np
 import pytest
 
+import modal_tbi as mt
 from modal_tbi._toml import read_toml
 from modal_tbi.errors import DataFileError, InvalidModelError, UnknownNameError
 from modal_tbi.trains import (
@@ -241,6 +242,14 @@ def test_regular_pattern():
     for bad in ("regular:20,10", "regular:a,10,200", "regular:2.5,10,200", "regular:0,1,1"):
         with pytest.raises(InvalidModelError):
             load_train(bad)
+
+
+@pytest.mark.parametrize("text, part", [("regular:3,1e308,170", "d"), ("regular:3,20,-5", "P")])
+def test_regular_train_names_the_part_of_its_text(text, part):
+    """`regular:3,1e308,170` overflowed into 'Vehicle.axle_positions=array([inf])' (an API name,
+    not what the user wrote): the message names the train text and its part."""
+    with pytest.raises(InvalidModelError, match=f"train='{text}'.*{part} must be a positive"):
+        mt.load_train(text)
 
 
 def test_scaled():

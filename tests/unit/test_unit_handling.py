@@ -1,8 +1,11 @@
-"""Speeds cross the CLI and the design files in km/h and are converted once (issue 13: a
-double conversion passed every test, which checked row counts and keys only).
+"""Units at the command line: speeds cross the CLI and the design files in km/h and are
+converted once (issue 13: a double conversion passed every test, which checked row counts and
+keys only); damping crosses it in percent.
 
-Each case gives a band whose converted-twice version (v / 3.6 / 3.6) lies far outside it
-(41-97 km/h for 150-350 km/h), and checks speeds reported back in km/h against the band.
+The band cases give a band whose converted-twice version (v / 3.6 / 3.6) lies far outside it
+(41-97 km/h for 150-350 km/h), and check speeds reported back in km/h against the band.  The
+``--zeta-add`` percent and the per-train speeds of the sweep text are checked against the API
+for the same run (each test states its tolerance).
 """
 
 from __future__ import annotations
@@ -10,8 +13,12 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pytest
 
+import modal_tbi as mt
 from modal_tbi.cli import main
+
+BRIDGE, TRAIN = "erri-d214-10m", "ICE2"
 
 
 def _run(capsys, *argv):
@@ -68,3 +75,48 @@ def test_screening_design_band_in_kmh(capsys, tmp_path):
     speeds = np.asarray(doc["critical_speeds_kmh"])
     assert speeds.size == 4
     assert np.all(np.min(np.abs(speeds[:, None] - [250.0, 300.0, 350.0]), axis=1) < 1e-6)
+
+
+def test_cli_zeta_add_is_percent_of_critical(capsys):
+    """``--zeta-add 0.5`` (percent) is the API's ``zeta_add=0.005`` (fraction).
+
+    Reference: the API result for the same passage (same code path after the unit conversion),
+    so the two agree to round-off; rtol 1e-9 covers the one-ulp difference between 200 * KMH
+    and 200 / 3.6. A wrong divisor (e.g. /101: dzeta 0.00495 instead of 0.005) changes the
+    resonant peak by far more than 1e-9 (checked: the peaks with 0 and 0.5 % differ by > 1 %,
+    asserted below, so the test is sensitive)."""
+    doc = _run(capsys, "run", BRIDGE, TRAIN, "--speed", "200", "--zeta-add", "0.5", "--json")
+    ref = mt.simulate(BRIDGE, TRAIN, 200 / 3.6, zeta_add=0.005).peak_acceleration.value
+    none = mt.simulate(BRIDGE, TRAIN, 200 / 3.6, zeta_add=0.0).peak_acceleration.value
+    assert abs(none / ref - 1) > 1e-2
+    assert doc["max_acc_ms2"] == pytest.approx(ref, rel=1e-9)
+
+
+@pytest.mark.filterwarnings("ignore:.*widen the speed range")
+def test_cli_sweep_text_per_train_critical_speeds_in_kmh(capsys):
+    """The text output of ``sweep`` for a train set gives each train's critical speed in km/h.
+
+    Reference: the API's ``critical_speed(model, train=name)`` [m/s] times 3.6 for the same
+    sweep; the text has one decimal, so the tolerance is 0.051 km/h (half a unit of the last
+    printed digit plus round-off). The header's band is the typed 200-300 km/h (exact: %g of
+    200.0 and 300.0 after the km/h -> m/s -> km/h round trip, which %g's 6 digits absorb)."""
+    import re
+
+    rc = main(["sweep", BRIDGE, "HSLM-A", "--speeds", "200:300:50", "--models", "MF"])
+    out, _ = capsys.readouterr()
+    assert rc == 0
+    from modal_tbi.units import KMH
+
+    r = mt.sweep(BRIDGE, "HSLM-A", np.arange(200.0, 300.0 + 1e-9, 50.0) * KMH, models=["MF"])
+    assert len(r.train_names) > 1
+    seen = 0
+    for name in r.train_names:
+        m = re.search(rf"^\s+{re.escape(name)}\s+\S+ m/s\^2 at\s+([0-9.]+) km/h", out, re.M)
+        assert m, f"no per-train line for {name}"
+        assert float(m.group(1)) == pytest.approx(
+            r.critical_speed("MF", train=name) * 3.6, abs=0.051
+        )
+        seen += 1
+    assert seen == len(r.train_names)
+    # the header gives the speed band in km/h as typed (200-300)
+    assert re.search(r": 3 speeds 200-300 km/h, ", out), out.splitlines()[0]

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import pytest
 
-from modal_tbi._validate import at_least, check_int, fraction, positive
+from modal_tbi._validate import MAGNITUDE, at_least, check_int, fraction, positive
 from modal_tbi.errors import InvalidModelError
 
 
@@ -59,3 +59,10 @@ def test_validator_messages(call, start, fix):
     with pytest.raises(InvalidModelError) as exc:
         call()
     assert str(exc.value).startswith(start) and fix in str(exc.value)
+
+
+@pytest.mark.parametrize("value", [MAGNITUDE[1] * 10, MAGNITUDE[0] / 10, 1e308, 5e-324])
+def test_positive_numbers_within_the_magnitudes(value):
+    with pytest.raises(InvalidModelError, match="between 1e-30 and 1e\\+30"):
+        positive("EI", value, "N m^2")
+    assert positive("EI", 3.8e9, "N m^2") == 3.8e9
