@@ -22,8 +22,13 @@ The map rule (what the checks below enforce):
   parent's; in a top-level row, each module's own), and "–" for a module outside the contract.
 
 The checks read the files (``ast`` on the source, the README text), not imported modules, so a
-module that fails to import is still found.  The last test runs them on a copy of the tree
-with a module added and one removed: both are reported, so the checks can fail.
+module that fails to import is still found.  A test runs them on a copy of the tree with a
+module added and one removed: both are reported, so the checks can fail.
+
+The test side has a map too: ``tests/README.md`` names every folder and top-level test file of
+``tests/``, and every test file a document names (``tests/...py`` in the README and
+``benchmarks/README.md``; any ``*.py`` in ``tests/README.md``) exists, so a renamed test file
+cannot leave a stale reference.
 """
 
 from __future__ import annotations
@@ -42,6 +47,8 @@ else:  # the package's own dependency below 3.11
 ROOT = Path(__file__).resolve().parents[2]
 PACKAGE = ROOT / "modal_tbi"
 README = ROOT / "README.md"
+TESTS = ROOT / "tests"
+DOCS = (README, ROOT / "benchmarks" / "README.md", TESTS / "README.md")
 PYPROJECT = ROOT / "pyproject.toml"
 COMPAT = {"curve", "damping", "screening", "eurocode", "interaction", "moving_forces", "vehicles"}
 MAP_LINE = re.compile(r"^- ``([A-Za-z_][A-Za-z0-9_]*)(/?)``: \S")
@@ -222,3 +229,50 @@ def test_the_checks_see_an_added_and_a_removed_module(tmp_path):
     assert "modal_tbi.modes is in layer 3 of the contract, the table says 4" in "\n".join(
         readme_problems(text, PACKAGE, PYPROJECT)
     )
+
+
+def _stale_file_names(doc: Path, tests: Path) -> list[str]:
+    """Files named in backticks in `doc` that do not exist: ``tests/...py`` paths (from the
+    repository root) anywhere; in ``tests/README.md`` also ``modal_tbi/...py`` paths, paths
+    relative to ``tests/`` and bare file names (found anywhere under it)."""
+    stale = []
+    in_tests = doc.parent == tests
+    for name in re.findall(r"`([\w./-]+\.py)`", doc.read_text()):
+        if name.startswith("tests/") or (in_tests and name.startswith("modal_tbi/")):
+            found = (tests.parent / name).is_file()
+        elif in_tests:
+            found = (tests / name).is_file() or any(tests.rglob(name))
+        else:
+            continue
+        if not found:
+            stale.append(f"{doc.relative_to(tests.parent)} names {name}, which does not exist")
+    return stale
+
+
+def test_documents_name_only_test_files_that_exist():
+    """The READMEs name no test file that was renamed or removed."""
+    problems = [p for doc in DOCS for p in _stale_file_names(doc, TESTS)]
+    assert not problems, "\n".join(problems)
+
+
+def test_tests_readme_names_every_folder_and_top_level_file():
+    """``tests/README.md`` names each folder of ``tests/`` (``unit/``, ``references/``, ...) and
+    each top-level test file, so a new tier cannot go undocumented."""
+    text = (TESTS / "README.md").read_text()
+    entries = [f"{p.name}/" for p in TESTS.iterdir() if p.is_dir() and p.name != "__pycache__"]
+    entries += [p.name for p in TESTS.glob("*.py")]
+    missing = [e for e in sorted(entries) if f"`{e}`" not in text]
+    assert not missing, f"tests/README.md does not name {missing}"
+
+
+def test_the_document_checks_see_a_renamed_file(tmp_path):
+    """A test file named by a document but renamed is reported."""
+    tests = tmp_path / "tests"
+    (tests / "unit").mkdir(parents=True)
+    (tests / "unit" / "test_new.py").write_text("")
+    doc = tests / "README.md"
+    doc.write_text("`unit/test_new.py`, `test_new.py`, `unit/test_old.py`, `test_gone.py`\n")
+    assert _stale_file_names(doc, tests) == [
+        "tests/README.md names unit/test_old.py, which does not exist",
+        "tests/README.md names test_gone.py, which does not exist",
+    ]
