@@ -4,7 +4,7 @@
 - ``moving_forces``: the exact closed-form moving-force solution, vectorised over speeds
 - ``peaks``: exact peak search in time; `PeakResult` of every solver; free-vibration peaks
 - ``load_models``: the one registry of load models (MF, MM, QC, SIM, RB1, RB2)
-- ``_compiled``: optional numba kernels of the moving-force peak search (numpy stays reference)
+- ``_compiled``: optional numba kernels of the exact moving-force path (numpy stays reference)
 - ``interaction/``: the coupled train–bridge problem, its integrators and the vehicle systems
 """
 
