@@ -41,6 +41,7 @@ from ..results import SweepResult
 from ..solvers.load_models import TBI_MODELS, get_load_model
 from ..trains import Train, TrainSet, characteristic_length, load_train
 from ..units import KMH_PER_MS
+from .runner import gathered_warnings
 
 FloatArray = NDArray[np.float64]
 CRITERIA = ("highest-peak", "per-resonance", "envelope")
@@ -565,6 +566,32 @@ def _final_message(message: str, dz: float, lo: float, hi: float) -> str:
     return message
 
 
+def _fit(br, tr, v, o: AnalysisOptions, what: tuple, bridge: tuple) -> tuple:
+    """The MF and TBI sweeps of a fit and the Delta zeta by the criterion (see
+    `fit_additional_damping`)."""
+    model, criterion, tbi_envelope, max_delta_zeta = what
+    zeta, d, ms = bridge
+    f1 = float(ms.f[0])
+    mf = _MF(br, tr, v, o)
+    env_mf = mf(0.0)
+    i_mf, k_mf, mode_mf, in_band = _resonance_of_peak(env_mf, v, d, ms.f)
+    # an excluded case gets no dzeta: its TBI peaks need no refinement
+    o_tbi = o if in_band or criterion != "highest-peak" else o.replace(refine=False)
+    r_tbi, env_tbi, events, cmin = _tbi_sweep(br, tr, v, model, tbi_envelope, o_tbi)
+    tbi = _TBI(r_tbi, env_tbi, v, model)
+    lo, hi = -zeta, float(max_delta_zeta)
+    per: list[ResonanceFit] = []
+    if criterion == "highest-peak":
+        dz, residual, message = _fit_highest_peak(mf, tbi, lo, hi, in_band)
+    elif criterion == "envelope":
+        dz, residual, message = _fit_envelope(mf, env_tbi, lo, hi, in_band)
+    else:  # per-resonance
+        dz, residual, message, per = _fit_per_resonance(mf, env_mf, tbi, v, d, f1, lo, hi)
+    env_fit = mf(dz) if math.isfinite(dz) else np.full_like(v, np.nan)
+    k = (i_mf, k_mf, mode_mf, in_band)
+    return dz, residual, message, per, mf, tbi, env_mf, env_tbi, env_fit, events, cmin, k
+
+
 def fit_additional_damping(
     bridge: Bridge | str,
     train: Train | str,
@@ -619,7 +646,6 @@ def fit_additional_damping(
     model = _interaction_model(model)
     br, tr, v = _band_inputs(bridge, train, speeds, criterion)
     ms = br.modes(o.n_modes, o.fmax)
-    f1 = float(ms.f[0])
     zeta = float(br.damping_ratio)
     d = characteristic_length(tr)
     if refine and tbi_envelope is None:  # a given envelope: both sides on its grid
@@ -627,25 +653,13 @@ def fit_additional_damping(
         threshold = PER_RESONANCE_THRESHOLD if criterion == "per-resonance" else THRESHOLD
         threshold = option_fields.get("refine_threshold", threshold)
         o = o.replace(refine=True, refine_threshold=threshold)
-    mf = _MF(br, tr, v, o)
-    env_mf = mf(0.0)
-    i_mf, k_mf, mode_mf, in_band = _resonance_of_peak(env_mf, v, d, ms.f)
-    # an excluded case gets no dzeta: its TBI peaks need no refinement
-    o_tbi = o if in_band or criterion != "highest-peak" else o.replace(refine=False)
-    r_tbi, env_tbi, events, cmin = _tbi_sweep(br, tr, v, model, tbi_envelope, o_tbi)
-    tbi = _TBI(r_tbi, env_tbi, v, model)
+    with gathered_warnings("trial sweeps of the fit"):  # one line per kind, not per sweep
+        fitted = _fit(br, tr, v, o, (model, criterion, tbi_envelope, max_delta_zeta), (zeta, d, ms))
+    dz, residual, message, per, mf, tbi, env_mf, env_tbi, env_fit, events, cmin, k = fitted
+    i_mf, k_mf, mode_mf, in_band = k
     lo, hi = -zeta, float(max_delta_zeta)
-    per: list[ResonanceFit] = []
-    if criterion == "highest-peak":
-        dz, residual, message = _fit_highest_peak(mf, tbi, lo, hi, in_band)
-    elif criterion == "envelope":
-        dz, residual, message = _fit_envelope(mf, env_tbi, lo, hi, in_band)
-    else:  # per-resonance
-        dz, residual, message, per = _fit_per_resonance(mf, env_mf, tbi, v, d, f1, lo, hi)
-    has_fit = math.isfinite(dz)
-    env_fit = mf(dz) if has_fit else np.full_like(v, np.nan)
     (p_mf, v_mf), (p_tbi, v_tbi) = mf.peak(0.0), tbi.peak()
-    p_fit, v_fit = mf.peak(dz) if has_fit else (float("nan"), float("nan"))
+    p_fit, v_fit = mf.peak(dz) if math.isfinite(dz) else (float("nan"), float("nan"))
     return DampingFit(
         delta_zeta=dz,
         model=model.upper(),

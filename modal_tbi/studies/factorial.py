@@ -32,6 +32,7 @@ from ..errors import (
     ContactLossWarning,
     DataFileError,
     InvalidModelError,
+    SpeedRangeEdgeWarning,
     bad_value,
     closest_name,
 )
@@ -135,8 +136,11 @@ def _apply(task: dict) -> dict:
         train = dc.replace(train, vehicles=tuple(vehicles))
     speeds = np.asarray(task["speeds"], dtype=float)
     models = ("MF", model) if task["response"] == "reduction" and model != "MF" else (model,)
-    with warnings.catch_warnings():  # recorded per run below; `screen` warns once for all runs
+    # contact loss and a maximum at the band's edge are recorded per run below; `screen` says
+    # them once for all runs
+    with warnings.catch_warnings():
         warnings.simplefilter("ignore", ContactLossWarning)
+        warnings.simplefilter("ignore", SpeedRangeEdgeWarning)
         r = sweep(bridge, train, speeds, models=models, workers=1)
     q = "displacement" if task["response"] == "displacement" else "acceleration"
     env = r.envelope(model, q)
@@ -602,12 +606,17 @@ def _tasks(X, factors, levels, br, train, model, v, response) -> list[dict]:
 
 
 def _edge_warnings(rows: list[dict]) -> tuple[str, ...]:
-    """A warning for every run whose maximum sits at the edge of the speed range."""
-    return tuple(
-        f"run {i}: the maximum is at the edge of the speed range ({r['speed'] * KMH_PER_MS:.0f} km/h): "
-        "widen the range so it covers the resonance at every level"
-        for i, r in enumerate(rows)
-        if r["edge"]
+    """One warning for the runs whose maximum sits at the edge of the speed range (which
+    runs, and the speeds of the edge)."""
+    edge = [(i, r["speed"] * KMH_PER_MS) for i, r in enumerate(rows) if r["edge"]]
+    if not edge:
+        return ()
+    runs = ", ".join(str(i) for i, _ in edge)
+    speeds = ", ".join(f"{v:.0f}" for v in sorted({round(v) for _, v in edge}))
+    return (
+        f"{len(edge)} of {len(rows)} runs have their maximum at the edge of the speed range "
+        f"({speeds} km/h; run(s) {runs}): widen the range so it covers the resonance at every "
+        "level",
     )
 
 

@@ -42,7 +42,7 @@ from ..modes.approach import DEFAULT_APPROACH_LENGTH
 from ..results.monte_carlo import MonteCarloResult
 from ..solvers.load_models import get_load_model
 from ..trains import Train, TrainSet, load_train
-from .runner import data_digest, run_tasks, task_key
+from .runner import data_digest, reissue_warnings, run_tasks, task_key
 
 __all__ = ["ROW_SCHEMA", "MonteCarloOptions", "monte_carlo"]
 
@@ -272,24 +272,6 @@ def _sweep(task: dict[str, Any], br, tr):
     )
 
 
-def _reissue(rows: list[dict[str, Any]]) -> dict[str, int]:
-    """Re-issue the runs' warnings once per kind, with the number of runs that raised it
-    (the first message as the example); returns those counts for the info."""
-    from .. import errors
-
-    first: dict[str, str] = {}
-    count: dict[str, int] = {}
-    for row in rows:
-        for kind in {k for k, _ in row.get("warnings", [])}:
-            count[kind] = count.get(kind, 0) + 1
-            first.setdefault(kind, next(m for k, m in row["warnings"] if k == kind))
-    for kind, n in count.items():
-        cat = getattr(errors, kind, UserWarning)
-        cat = cat if isinstance(cat, type) and issubclass(cat, Warning) else UserWarning
-        warnings.warn(f"{n} of {len(rows)} runs: {first[kind]}", cat, stacklevel=3)
-    return count
-
-
 def _static_displacement(br: Bridge, tr: Train, points) -> float:
     """Largest static deflection at the output points as the train crosses [m]: the modal
     static solution sum_n phi_n(x) sum_j P_j phi_n(x_j) / K_n over train positions at 0.05 m,
@@ -334,7 +316,13 @@ def _result(br, tr, v, common, rows, n, opts) -> MonteCarloResult:
         "phi_double_prime_weight": PHI_DOUBLE_PRIME_WEIGHTS[maintenance],
         "determinant_length_m": L_phi,
     }
-    info |= {"n0_hz": n0, "n_modes": s.modes.n_modes, "warnings": _reissue(rows)}
+    info |= {
+        "n0_hz": n0,
+        "n_modes": s.modes.n_modes,
+        "warnings": reissue_warnings(
+            (r.get("warnings", []) for r in rows), "runs", total=len(rows)
+        ),
+    }
     return MonteCarloResult(
         bridge=getattr(br, "name", str(br)),
         train=tr.name,

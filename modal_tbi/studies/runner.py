@@ -25,10 +25,13 @@ Checkpoint rules (issue 13):
 
 from __future__ import annotations
 
+import builtins
+import contextlib
 import dataclasses
 import hashlib
 import json
 import os
+import re
 import signal
 import sys
 import threading
@@ -36,6 +39,7 @@ import warnings
 from collections.abc import Callable, Iterable
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -48,7 +52,14 @@ from ..errors import (
     bad_value,
 )
 
-__all__ = ["CheckpointWarning", "data_digest", "run_tasks", "task_key"]
+__all__ = [
+    "CheckpointWarning",
+    "data_digest",
+    "gathered_warnings",
+    "reissue_warnings",
+    "run_tasks",
+    "task_key",
+]
 
 
 class CheckpointWarning(UserWarning):
@@ -341,6 +352,77 @@ def _stop_pool(pool: ProcessPoolExecutor, futures: list) -> None:
             p.join(timeout=1.0)
 
 
+# --- warnings of many runs ----------------------------------------------------------------
+
+#: the row key under which `run_tasks` carries a task's warnings back (popped before return)
+_WARNINGS_KEY = "_warnings"
+#: numbers in a message (a kind of warning is its text with the numbers taken out)
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+
+
+def _with_warnings(func: Callable[[dict[str, Any]], dict[str, Any]], task: dict[str, Any]):
+    """`func(task)` with the warnings it raises recorded in the row (as [category, text])."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        row = func(task)
+    if caught:
+        row = {**row, _WARNINGS_KEY: [[_category_name(w.category), str(w.message)] for w in caught]}
+    return row
+
+
+def _category_name(category: type[Warning]) -> str:
+    return category.__name__
+
+
+def _category(name: str) -> type[Warning]:
+    """The warning class of a recorded category name (ours, the checkpoint's or a builtin)."""
+    from .. import errors
+
+    found = getattr(errors, name, None) or globals().get(name) or getattr(builtins, name, None)
+    ok = isinstance(found, type) and issubclass(found, Warning)
+    return found if ok else UserWarning  # type: ignore[return-value]
+
+
+def reissue_warnings(
+    runs: Iterable[Iterable[tuple[str, str]]],
+    what: str,
+    total: int | None = None,
+    stacklevel: int = 3,
+) -> dict[str, int]:
+    """Warn once per kind of the warnings gathered from many runs (`runs`: per run its
+    (category name, text) records), with how many `what` raised it: ``"3 of 16 runs: <the
+    first text>"`` (`total` known) or ``"3 trial sweeps: <...>"``; a kind is the category and
+    the text with its numbers taken out, and a run counts once per kind; a kind raised by one
+    run of an unknown total is re-issued as it was.  Returns per category the number of runs
+    that raised it (for a result's info)."""
+    kinds: dict[tuple[str, str], list[str]] = {}
+    counts: dict[str, int] = {}
+    for records in runs:
+        seen = {}
+        for name, text in records:
+            seen.setdefault((name, _NUMBER.sub("#", text)), text)
+        for (name, kind), text in seen.items():
+            kinds.setdefault((name, kind), []).append(text)
+        for name in {name for name, _ in seen}:
+            counts[name] = counts.get(name, 0) + 1
+    for (name, _), texts in kinds.items():
+        n, of = len(texts), "" if total is None else f" of {total}"
+        message = texts[0] if n == 1 and total is None else f"{n}{of} {what}: {texts[0]}"
+        warnings.warn(message, _category(name), stacklevel=stacklevel)
+    return counts
+
+
+@contextlib.contextmanager
+def gathered_warnings(what: str):
+    """Inside: warnings are collected; on exit each kind is issued once with its count (the
+    trial sweeps of a fit: every warning counts as one of `what`; `reissue_warnings`)."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        yield
+    records = [[(_category_name(w.category), str(w.message))] for w in caught]
+    reissue_warnings(records, what, stacklevel=4)
+
+
 def run_tasks(
     tasks: list[dict[str, Any]],
     func: Callable[[dict[str, Any]], dict[str, Any]],
@@ -349,8 +431,12 @@ def run_tasks(
     workers: int | None = None,
     checkpoint: str | Path | None = None,
     progress: bool | None = None,
+    what: str = "runs",
 ) -> list[dict[str, Any]]:
     """Run `func` over `tasks` (each with a unique ``key``), resuming from `checkpoint`.
+
+    The warnings the runs raise are gathered (in worker processes too) and issued once per
+    kind with the number of `what` that raised it (`reissue_warnings`), not once per run.
 
     `executor`: None (local processes, `workers` of them), ``"serial"``, a dask scheduler
     address ``"tcp://..."`` (needs the ``dist`` extra), or any `concurrent.futures.Executor`.
@@ -368,10 +454,14 @@ def run_tasks(
     if lock:
         lock.acquire()
     try:
-        return _run(tasks, func, executor, workers, ck, lock, progress)
+        rows = _run(tasks, partial(_with_warnings, func), executor, workers, ck, lock, progress)
     finally:
         if lock:
             lock.release()
+    reissue_warnings(
+        ([tuple(r) for r in row.get(_WARNINGS_KEY, ())] for row in rows), what, total=len(rows)
+    )
+    return [{k: v for k, v in row.items() if k != _WARNINGS_KEY} for row in rows]
 
 
 def _run(tasks, func, executor, workers, ck, lock, progress) -> list[dict[str, Any]]:

@@ -198,3 +198,15 @@ def test_per_span_bridges_are_refused_for_bridge_factors():
         _levels(factor, series)
     one = mt.ContinuousBeam([10.0, 12.0], 3.8e9, 1e4, 0.01)
     assert _levels(factor, one) == pytest.approx((0.9 * 3.8e9, 1.1 * 3.8e9))
+
+
+def test_runs_at_the_band_edge_are_one_note():
+    """Three of five runs with their maximum at the last speed: one note naming how many,
+    which runs and the edge speed, not one line per run (issue 24)."""
+    from modal_tbi.studies.factorial import _edge_warnings
+
+    rows = [{"edge": e, "speed": 350.0 / 3.6} for e in (True, False, True, True, False)]
+    (note,) = _edge_warnings(rows)
+    assert note.startswith("3 of 5 runs have their maximum at the edge of the speed range")
+    assert "350 km/h; run(s) 0, 2, 3" in note
+    assert _edge_warnings([{"edge": False, "speed": 1.0}]) == ()

@@ -268,3 +268,65 @@ def test_unreachable_scheduler_is_one_line_input_error(monkeypatch):
     msg = str(exc.value)
     assert msg.startswith("scheduler='tcp://127.0.0.1:9' is invalid: cannot connect within 1 s")
     assert "\n" not in msg
+
+
+def warning_square(task):
+    """A run that warns with its own numbers (one kind), and a second kind on odd runs."""
+    import warnings as w
+
+    from modal_tbi.errors import AccuracyWarning, SpeedRangeEdgeWarning
+
+    w.warn(f"MF: maximum at the last speed ({task['x']:.1f} km/h)", SpeedRangeEdgeWarning)
+    if int(task["x"]) % 2:
+        w.warn(f"step changes the peak by {task['x'] / 10:.2g} %", AccuracyWarning)
+    return square(task)
+
+
+@pytest.mark.parametrize("executor, workers", [("serial", None), (None, 2)])
+def test_warnings_of_many_runs_are_said_once_per_kind(executor, workers):
+    """Six runs warning with different numbers: one line per kind with its count (the
+    category kept), raised in worker processes too; the rows carry no trace of them."""
+    import warnings as w
+
+    from modal_tbi.errors import AccuracyWarning, SpeedRangeEdgeWarning
+
+    with w.catch_warnings(record=True) as caught:
+        w.simplefilter("always")
+        rows = run_tasks(_tasks(6), warning_square, executor=executor, workers=workers)
+    said = sorted((c.category.__name__, str(c.message)) for c in caught)
+    assert said == [
+        (AccuracyWarning.__name__, "3 of 6 runs: step changes the peak by 0.1 %"),
+        (SpeedRangeEdgeWarning.__name__, "6 of 6 runs: MF: maximum at the last speed (0.0 km/h)"),
+    ]
+    assert all(set(r) == {"key", "x", "y"} for r in rows)
+
+
+def test_reissue_counts_runs_per_kind_and_keeps_a_single_warning():
+    """A run that raises one kind twice counts once; kinds differ by text, not only by
+    number; one warning of an unknown total comes back word for word."""
+    import warnings as w
+
+    runs = [
+        [("AccuracyWarning", "a 1.5"), ("AccuracyWarning", "a 2.5"), ("UserWarning", "b")],
+        [("AccuracyWarning", "a 3"), ("AccuracyWarning", "other 3")],
+    ]
+    with w.catch_warnings(record=True) as caught:
+        w.simplefilter("always")
+        counts = runner.reissue_warnings(runs, "runs", total=2)
+    assert counts == {"AccuracyWarning": 2, "UserWarning": 1}
+    assert sorted(str(c.message) for c in caught) == [
+        "1 of 2 runs: b",
+        "1 of 2 runs: other 3",
+        "2 of 2 runs: a 1.5",
+    ]
+    with w.catch_warnings(record=True) as caught:
+        w.simplefilter("always")
+        with runner.gathered_warnings("trial sweeps"):
+            w.warn("only 1.0", UserWarning)
+    assert [str(c.message) for c in caught] == ["only 1.0"]
+    with w.catch_warnings(record=True) as caught:
+        w.simplefilter("always")
+        with runner.gathered_warnings("trial sweeps"):
+            for x in (1.0, 2.0, 3.0):
+                w.warn(f"edge at {x}", UserWarning)
+    assert [str(c.message) for c in caught] == ["3 trial sweeps: edge at 1.0"]

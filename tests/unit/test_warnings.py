@@ -189,3 +189,18 @@ def test_maximum_inside_the_range_or_two_speeds_do_not_warn():
     assert _recorded(r, SpeedRangeEdgeWarning) == []
     _, caught = _run(mt.sweep, "erri-d214-10m", "ICE2", [200 * KMH, 250 * KMH])
     assert not _of(caught, SpeedRangeEdgeWarning)
+
+
+def test_a_fit_says_each_kind_once_for_its_trial_sweeps():
+    """ICE 2 on the ERRI 10 m beam, SIM, 200-320 km/h every 10 km/h (grid peaks): the Delta
+    zeta search runs a dozen MF trial sweeps, and the heavily damped ones have their maximum
+    at the band's last speed, each with its own value (3 of them, measured); the fit says so
+    once, with the number of sweeps, instead of once per trial sweep (issue 24: warnings a
+    person can read)."""
+    v = np.arange(200.0, 321.0, 10.0) * KMH
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        fit = mt.fit_additional_damping("erri-d214-10m", "ICE2", "SIM", v, refine=False)
+    edge = [str(c.message) for c in caught if c.category is SpeedRangeEdgeWarning]
+    assert len(edge) == 1 and edge[0].startswith("3 trial sweeps of the fit: MF:"), edge
+    assert fit.n_mf_evaluations > 3
