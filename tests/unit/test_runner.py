@@ -276,9 +276,11 @@ def warning_square(task):
 
     from modal_tbi.errors import AccuracyWarning, SpeedRangeEdgeWarning
 
-    w.warn(f"MF: maximum at the last speed ({task['x']:.1f} km/h)", SpeedRangeEdgeWarning)
+    w.warn(
+        f"MF: maximum at the last speed ({task['x']:.1f} km/h)", SpeedRangeEdgeWarning, stacklevel=2
+    )
     if int(task["x"]) % 2:
-        w.warn(f"step changes the peak by {task['x'] / 10:.2g} %", AccuracyWarning)
+        w.warn(f"step changes the peak by {task['x'] / 10:.2g} %", AccuracyWarning, stacklevel=2)
     return square(task)
 
 
@@ -322,11 +324,11 @@ def test_reissue_counts_runs_per_kind_and_keeps_a_single_warning():
     with w.catch_warnings(record=True) as caught:
         w.simplefilter("always")
         with runner.gathered_warnings("trial sweeps"):
-            w.warn("only 1.0", UserWarning)
+            w.warn("only 1.0", UserWarning, stacklevel=2)
     assert [str(c.message) for c in caught] == ["only 1.0"]
     with w.catch_warnings(record=True) as caught:
         w.simplefilter("always")
         with runner.gathered_warnings("trial sweeps"):
             for x in (1.0, 2.0, 3.0):
-                w.warn(f"edge at {x}", UserWarning)
+                w.warn(f"edge at {x}", UserWarning, stacklevel=2)
     assert [str(c.message) for c in caught] == ["3 trial sweeps: edge at 1.0"]
