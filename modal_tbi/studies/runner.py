@@ -356,7 +356,9 @@ def _stop_pool(pool: ProcessPoolExecutor, futures: list) -> None:
 
 #: the row key under which `run_tasks` carries a task's warnings back (popped before return)
 _WARNINGS_KEY = "_warnings"
-#: numbers in a message (a kind of warning is its text with the numbers taken out)
+#: the count an aggregated warning starts with ("3 trial sweeps of the fit: ", "2 of 5 runs: ")
+_COUNT = re.compile(r"^(?:\d+(?: of \d+)? [a-z ]+: )+")
+#: numbers in a message (a kind of warning is its text with the counts and numbers taken out)
 _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 
 
@@ -392,7 +394,7 @@ def reissue_warnings(
     """Warn once per kind of the warnings gathered from many runs (`runs`: per run its
     (category name, text) records), with how many `what` raised it: ``"3 of 16 runs: <the
     first text>"`` (`total` known) or ``"3 trial sweeps: <...>"``; a kind is the category and
-    the text with its numbers taken out, and a run counts once per kind; a kind raised by one
+    the text with its numbers (and a leading count of an earlier gathering) taken out, and a run counts once per kind; a kind raised by one
     run of an unknown total is re-issued as it was.  Returns per category the number of runs
     that raised it (for a result's info)."""
     kinds: dict[tuple[str, str], list[str]] = {}
@@ -400,7 +402,7 @@ def reissue_warnings(
     for records in runs:
         seen = {}
         for name, text in records:
-            seen.setdefault((name, _NUMBER.sub("#", text)), text)
+            seen.setdefault((name, _NUMBER.sub("#", _COUNT.sub("", text))), text)
         for (name, kind), text in seen.items():
             kinds.setdefault((name, kind), []).append(text)
         for name in {name for name, _ in seen}:

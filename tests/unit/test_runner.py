@@ -332,3 +332,20 @@ def test_reissue_counts_runs_per_kind_and_keeps_a_single_warning():
             for x in (1.0, 2.0, 3.0):
                 w.warn(f"edge at {x}", UserWarning, stacklevel=2)
     assert [str(c.message) for c in caught] == ["3 trial sweeps: edge at 1.0"]
+
+
+def test_a_gathered_warning_is_the_same_kind_as_a_single_one():
+    """One run's fit said "2 trial sweeps of the fit: MF: edge at 350", another's only
+    "MF: edge at 340" (one sweep): one kind over the runs, not two."""
+    import warnings as w
+
+    runs = [
+        [("UserWarning", "2 trial sweeps of the fit: MF: edge at 350")],
+        [("UserWarning", "MF: edge at 340")],
+    ]
+    with w.catch_warnings(record=True) as caught:
+        w.simplefilter("always")
+        runner.reissue_warnings(runs, "runs", total=2)
+    assert [str(c.message) for c in caught] == [
+        "2 of 2 runs: 2 trial sweeps of the fit: MF: edge at 350"
+    ]
