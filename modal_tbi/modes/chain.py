@@ -39,10 +39,13 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy import linalg, optimize
 
 from .._generated import beam_segment as _seg
+from .._lazy import lazy_module
 from ..errors import InvalidModelError, SolverError
+
+linalg = lazy_module("scipy.linalg")  # imported at first use (issue 24: fast import)
+optimize = lazy_module("scipy.optimize")
 
 FloatArray = NDArray[np.float64]
 

@@ -30,12 +30,14 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg as sla
 from numpy.typing import NDArray
-from scipy.optimize import minimize_scalar
 
+from .._lazy import lazy_module
 from ..errors import InvalidModelError
 from .chain import ModeSet
+
+sla = lazy_module("scipy.linalg")  # imported at first use (issue 24: fast import)
+optimize = lazy_module("scipy.optimize")
 
 FloatArray = NDArray[np.float64]
 
@@ -171,7 +173,7 @@ def _search_wave_speed(omega, nodes, seg, xi, phi, dphi, moment, EI) -> float:
     costs = [cost(g) for g in grid]
     i = int(np.argmin(costs))
     a, b = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
-    best = minimize_scalar(cost, bounds=(a, b), method="bounded", options={"xatol": 1e-6})
+    best = optimize.minimize_scalar(cost, bounds=(a, b), method="bounded", options={"xatol": 1e-6})
     return math.exp(best.x if best.fun <= costs[i] else grid[i])
 
 

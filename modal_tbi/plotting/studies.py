@@ -5,14 +5,16 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from scipy import stats
 
+from .._lazy import lazy_module
 from ..codes.en1990_a2 import ACC_LIMIT_BALLASTED, ACC_LIMIT_DIRECT_FASTENED
 from ..codes.en1991_2 import additional_damping_percent
 from ..stats.doe import half_normal_scores
 from ..units import QUANTITIES
 from .base import axes as _axes
 from .base import label as _label
+
+stats = lazy_module("scipy.stats")  # imported at first use (issue 24: fast import)
 
 
 def plot_damping_fit(fit, *, ax=None, **line_kwargs: Any):

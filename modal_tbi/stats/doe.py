@@ -28,9 +28,11 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy import stats
 
+from .._lazy import lazy_module
 from ..errors import InvalidModelError, bad_value
+
+stats = lazy_module("scipy.stats")  # imported at first use (issue 24: fast import)
 
 FloatArray = NDArray[np.float64]
 LETTERS = "ABCDEFGHJKLMNOPQRSTUVWXYZ"  # no I (identity)

@@ -35,8 +35,8 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-from scipy import optimize
 
+from .._lazy import lazy_module
 from .._version import __version__
 from ..analysis import load_effects, sweep
 from ..analysis.load_effects import lm71_static
@@ -57,6 +57,8 @@ from ..trains import Train, TrainSet, hslm_a_set, load_train
 from ..trains.formations import hslm_b_family
 from ..units import KMH, KMH_PER_MS
 from .damping_fit import fit_additional_damping
+
+optimize = lazy_module("scipy.optimize")  # imported at first use (issue 24: fast import)
 
 TRACKS = {"ballasted": a2.ACC_LIMIT_BALLASTED, "direct-fastening": a2.ACC_LIMIT_DIRECT_FASTENED}
 #: interaction models with a car body (the comfort check b_v needs one)

@@ -26,9 +26,9 @@ from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy import optimize
 
 from .. import _json
+from .._lazy import lazy_module
 from .._version import __version__
 from ..analysis import sweep
 from ..analysis.refine import THRESHOLD
@@ -39,6 +39,8 @@ from ..results import SweepResult
 from ..solvers.load_models import TBI_MODELS, get_load_model
 from ..trains import Train, TrainSet, characteristic_length, load_train
 from ..units import KMH_PER_MS
+
+optimize = lazy_module("scipy.optimize")  # imported at first use (issue 24: fast import)
 
 FloatArray = NDArray[np.float64]
 CRITERIA = ("highest-peak", "per-resonance", "envelope")

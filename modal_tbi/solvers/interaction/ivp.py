@@ -13,11 +13,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.integrate import solve_ivp
 
+from ..._lazy import lazy_module
 from ...errors import SolverError
 from ..peaks import PeakResult, parabolic_peak
 from ._tracking import free_vibration_tail
+
+integrate = lazy_module("scipy.integrate")  # imported at first use (issue 24: fast import)
 
 if TYPE_CHECKING:
     from .problem import CoupledProblem
@@ -284,7 +286,7 @@ def _integrate(rhs: _CoupledRHS, breaks: FloatArray, h: float, rtol: float, meth
         xm = v * 0.5 * (t0 + tb) - a_pos
         J = np.nonzero((xm >= 0) & (xm <= pb.L))[0]
         while t0 < tb:
-            sol = solve_ivp(
+            sol = integrate.solve_ivp(
                 rhs.at,
                 (t0, tb),
                 Y,
