@@ -19,6 +19,7 @@ from ..analysis.speeds import parse_speeds
 from ..errors import InvalidModelError, ModalTBIError
 from .commands import COMMANDS
 from .parser import build_parser
+from .warmup import enable_compile_note
 
 __all__ = ["COMMANDS", "build_parser", "main", "parse_speeds"]
 
@@ -50,6 +51,7 @@ def _main(argv: list[str] | None) -> int:
     except SystemExit as exc:  # argparse: --help / --version (0) or usage error (2)
         return int(exc.code or 0)
     a.argv = list(sys.argv[1:] if argv is None else argv)
+    enable_compile_note()  # one line on stderr if numba compiles a kernel (not on a cache load)
     try:
         return COMMANDS[a.command](a)
     except BrokenPipeError:  # output piped into e.g. `head`: stop quietly

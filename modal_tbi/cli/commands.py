@@ -20,6 +20,7 @@ from .. import _json
 from ..analysis.speeds import parse_range, parse_speeds
 from ..errors import InvalidModelError, MissingDependencyError, bad_value
 from ..units import KMH, KMH_PER_MS
+from .warmup import cmd_warmup
 
 
 def _points(text: str | None) -> np.ndarray | None:
@@ -741,4 +742,5 @@ COMMANDS = {
     "span-sweep": _cmd_span_sweep,
     "check": _cmd_check,
     "monte-carlo": _cmd_monte_carlo,
+    "warmup": cmd_warmup,
 }

@@ -18,6 +18,7 @@ from ..excitation.track import DEFAULT_LEAD_IN
 from ..modes.approach import DEFAULT_APPROACH_LENGTH, check_approach_length
 from ..solvers.load_models import MODELS
 from ..studies.damping_fit import CRITERIA
+from . import warmup
 
 #: the ERRI D214 band as the default speed text of the damping studies [km/h]
 _ERRI_BAND = f"{SPEED_BAND_KMH[0]:g}:{SPEED_BAND_KMH[1]:g}:1"
@@ -612,4 +613,5 @@ def build_parser() -> argparse.ArgumentParser:
     _batch_commands(sub)
     _check_command(sub)
     _monte_carlo_command(sub)
+    warmup.add_command(sub)
     return ap

@@ -31,6 +31,8 @@ import cmath
 import functools
 import importlib.util
 import math
+import threading
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -76,6 +78,7 @@ def _activate(module_globals: dict) -> None:
     numba = _numba()
     if not numba:  # pragma: no cover
         raise ImportError("numba is installed but cannot be imported: pip install -U numba")
+    _listen()
     for name in module_globals.get("_LAZY_KERNELS", ()):
         f = module_globals[name]
         if not isinstance(f, numba.core.registry.CPUDispatcher):
@@ -100,6 +103,63 @@ ENABLED = True
 def default() -> bool:
     """Whether a solver called without ``compiled=`` runs its compiled kernel."""
     return ENABLED and AVAILABLE and bool(_numba())
+
+
+# -- compilations: numba compiles a kernel on its first call in a process unless its on-disk
+# cache (``cache=True``: ``__pycache__`` beside this file, or NUMBA_CACHE_DIR) holds it; a
+# compile takes seconds, a cache load milliseconds.  numba broadcasts its ``numba:compile``
+# event only for a compile (after a cache miss), never for a load, so counting those events
+# of the package's kernels tells the two apart.
+
+_LOCK = threading.Lock()
+_LISTENING = False
+_COMPILES = 0  # kernels of the package compiled (not loaded from the cache) in this process
+_NOTICE: Callable[[], None] | None = None
+
+
+def on_first_compile(callback: Callable[[], None] | None) -> None:
+    """Have `callback()` called once per process, just before numba starts compiling the
+    first kernel of the package (not when the kernels load from numba's on-disk cache); None
+    removes it.  The library itself says nothing: the command line prints a one-line note
+    on stderr with it (`modal_tbi.cli`)."""
+    global _NOTICE
+    _NOTICE = callback
+
+
+def compilations() -> int:
+    """How many kernels of the package numba has compiled (cache misses) in this process."""
+    return _COMPILES
+
+
+def _listen() -> None:
+    """Register the listener of numba's ``numba:compile`` events (once per process)."""
+    global _LISTENING
+    with _LOCK:
+        if _LISTENING:
+            return
+        _LISTENING = True
+    from numba.core import event
+
+    class _Compiles(event.Listener):
+        def on_start(self, ev):
+            _compile_started(ev.data)
+
+        def on_end(self, ev):
+            pass
+
+    event.register("numba:compile", _Compiles())
+
+
+def _compile_started(data: dict | None) -> None:
+    global _COMPILES
+    fn = getattr((data or {}).get("dispatcher"), "py_func", None)
+    if not getattr(fn, "__module__", "").startswith(__name__.split(".")[0] + "."):
+        return  # numba compiling something else of the process (or its own helpers)
+    with _LOCK:
+        _COMPILES += 1
+        notice = _NOTICE if _COMPILES == 1 else None
+    if notice is not None:
+        notice()
 
 
 #: clip of the exponent of growing terms (``exp(700)`` ~ 1e304), shared with `moving_forces`
