@@ -2,6 +2,8 @@
 
 - `parser`: the argument parser (commands and flags are a contract);
 - `commands`: one function per sub-command, each calling one API function;
+- `warmup`: ``modal-tbi warmup`` (the numba kernels compiled ahead) and the one-line note
+  printed when a run compiles them;
 - `main`: the entry point and its exit codes.
 
 Exit codes: 0 success; 2 bad input (the package's own input errors, `InvalidModelError` and its

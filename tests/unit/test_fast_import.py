@@ -97,6 +97,7 @@ def test_subpackages_are_attributes_and_unknown_names_fail():
     assert modal_tbi.bridges.SimplySupportedBeam is modal_tbi.SimplySupportedBeam
     with pytest.raises(AttributeError, match="no attribute 'not_a_name'"):
         modal_tbi.not_a_name  # noqa: B018
+    assert not hasattr(modal_tbi, "units.KMH")  # AttributeError, not an import error
     with pytest.raises(ImportError):
         exec("from modal_tbi import not_a_name", {})
 
