@@ -18,15 +18,19 @@ Like an installed package, the processes write and reuse byte code (``.pyc``, un
 ``PYTHONPYCACHEPREFIX``, so a read-only tree works) and numba's cache goes to a private
 ``NUMBA_CACHE_DIR`` per tree; one untimed process per tree and variant fills both first.
 
-Cases: ``import`` (``import modal_tbi``), ``help`` (``modal-tbi --help``), ``main_job`` (the
-README's ``modal-tbi sweep erri-d214-10m HSLM-A --speeds 140:420:1``), ``rb2_job``
-(``sweep erri-d214-10m ICE2 --speeds 150:350:1 --models RB2``, a typical interaction sweep).
+Cases: ``import`` (``import modal_tbi``), ``import_api`` (``from modal_tbi import sweep,
+check``: the public names resolved, which a lazy package defers), ``help``
+(``modal-tbi --help``), ``main_job`` (the README's ``modal-tbi sweep erri-d214-10m HSLM-A
+--speeds 140:420:1``), ``rb2_job`` (``sweep erri-d214-10m ICE2 --speeds 150:350:1 --models
+RB2``, a typical interaction sweep).
 The command line runs as ``python -m modal_tbi`` (present in every tree).
 
-Prints ONE JSON document: per case and variant the best and median seconds of each tree,
+Prints ONE JSON document: per case and variant the best and median seconds of each tree (wall
+time, and CPU time, user + system of all threads, steadier on a loaded machine),
 their ratio B/A (of the bests), whether both trees printed the same output, the machine's
 CPUs, numba's version and the load average before and after.  ``--tiny``: one run each,
-``import`` and a small sweep, for the CI test.
+``import`` and a small sweep, for the CI test; it keeps numba's own cache of the tree (the one
+the test suite fills), so that it does not compile the kernels again.
 """
 
 from __future__ import annotations
@@ -51,6 +55,7 @@ CLI = "import runpy, sys; sys.argv[0] = 'modal-tbi'; runpy.run_module('modal_tbi
 #: case -> (python code after the variant's prologue, command-line arguments)
 CASES = {
     "import": ("import modal_tbi", []),
+    "import_api": ("from modal_tbi import sweep, check", []),  # the names, not just the package
     "help": (CLI, ["--help"]),
     "main_job": (CLI, ["sweep", "erri-d214-10m", "HSLM-A", "--speeds", "140:420:1"]),
     "rb2_job": (
@@ -77,16 +82,17 @@ def _numba_version() -> str | None:
 class Trees:
     """The two trees, each with its private byte-code and numba cache folders."""
 
-    def __init__(self, a: str, b: str, scratch: Path):
+    def __init__(self, a: str, b: str, scratch: Path, own_numba_cache: bool = True):
         self.paths = {"a": str(Path(a).resolve()), "b": str(Path(b).resolve())}
         self.scratch = scratch
         base = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
-        base.pop("NUMBA_CACHE_DIR", None)
         base["PYTHONPYCACHEPREFIX"] = str(scratch / "pyc")
         self.env = {}
         for side, tree in self.paths.items():  # one numba cache per tree (A = B: shared)
-            cache = scratch / ("numba-a" if tree == self.paths["a"] else "numba-b")
-            self.env[side] = {**base, "PYTHONPATH": tree, "NUMBA_CACHE_DIR": str(cache)}
+            self.env[side] = {**base, "PYTHONPATH": tree}
+            if own_numba_cache:
+                cache = scratch / ("numba-a" if tree == self.paths["a"] else "numba-b")
+                self.env[side]["NUMBA_CACHE_DIR"] = str(cache)
         self._fresh = 0
 
     def check(self) -> dict:
@@ -94,30 +100,47 @@ class Trees:
         files = {}
         for side, tree in self.paths.items():
             out = self.run(side, "import modal_tbi; print(modal_tbi.__file__)", [], "no_numba")
-            f = out[1].strip().splitlines()[-1]
+            f = out[2].strip().splitlines()[-1]
             if not Path(f).resolve().is_relative_to(tree):
                 raise SystemExit(f"tree {side} imports {f}, not the tree {tree}")
             files[side] = f
         return files
 
-    def run(self, side: str, code: str, args: list[str], variant: str) -> tuple[float, str]:
-        """One fresh process: (wall seconds, stdout)."""
+    def run(self, side: str, code: str, args: list[str], variant: str) -> tuple[float, float, str]:
+        """One fresh process: (wall seconds, CPU seconds (user + system, all threads), stdout)."""
         env = dict(self.env[side])
         if variant == "numba_cold":  # an empty numba cache: the kernels compile
             self._fresh += 1
             env["NUMBA_CACHE_DIR"] = str(self.scratch / f"numba-cold-{self._fresh}")
         prologue = HIDE_NUMBA if variant == "no_numba" else ""
         cmd = [sys.executable, "-c", prologue + code, *args]
-        t0 = time.perf_counter()
+        c0, t0 = _children_cpu(), time.perf_counter()
         r = subprocess.run(cmd, env=env, cwd=self.scratch, capture_output=True, text=True)
-        dt = time.perf_counter() - t0
+        dt, cpu = time.perf_counter() - t0, _children_cpu() - c0
         if r.returncode != 0:
             raise SystemExit(f"{side}: {' '.join(args) or code} failed: {r.stderr[-1500:]}")
-        return dt, r.stdout
+        return dt, cpu, r.stdout
 
 
-def _stats(times: list[float]) -> dict:
-    return {"best_s": min(times), "median_s": statistics.median(times), "times_s": times}
+def _children_cpu() -> float:
+    """CPU seconds of the finished child processes so far (less sensitive to other load than
+    the wall time; threads add up)."""
+    try:
+        import resource
+    except ImportError:  # pragma: no cover - not on every platform
+        return float("nan")
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
+
+
+def _stats(times: list[float], cpu: list[float]) -> dict:
+    return {
+        "best_s": min(times),
+        "median_s": statistics.median(times),
+        "times_s": times,
+        "cpu_best_s": min(cpu),
+        "cpu_median_s": statistics.median(cpu),
+    }
 
 
 def measure(trees: Trees, case: str, code: str, args: list[str], variant: str, runs: int) -> dict:
@@ -125,14 +148,15 @@ def measure(trees: Trees, case: str, code: str, args: list[str], variant: str, r
     if variant != "numba_cold":
         for side in ("a", "b"):
             trees.run(side, code, args, variant)  # fills the byte code and numba caches
-    times = {"a": [], "b": []}
+    times, cpu = {"a": [], "b": []}, {"a": [], "b": []}
     outputs = {}
     for r in range(runs):
         for side in ("a", "b"):
-            dt, outputs[side] = trees.run(side, code, args, variant)
+            dt, c, outputs[side] = trees.run(side, code, args, variant)
             times[side].append(dt)
-            log(f"{case} {variant} run {r + 1} {side}: {dt:.3f} s")
-    a, b = _stats(times["a"]), _stats(times["b"])
+            cpu[side].append(c)
+            log(f"{case} {variant} run {r + 1} {side}: {dt:.3f} s (CPU {c:.3f} s)")
+    a, b = _stats(times["a"], cpu["a"]), _stats(times["b"], cpu["b"])
     return {
         "a": a,
         "b": b,
@@ -146,7 +170,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--a", default=str(REPO), help="tree A (default: this checkout)")
     ap.add_argument("--b", default=str(REPO), help="tree B (default: this checkout)")
     ap.add_argument("--runs", type=int, default=7, help="timed processes per tree and variant")
-    ap.add_argument("--cases", default="import,help,main_job", help=f"of {','.join(CASES)}")
+    ap.add_argument(
+        "--cases", default="import,import_api,help,main_job", help=f"of {','.join(CASES)}"
+    )
     ap.add_argument("--cold", action="store_true", help="also the sweeps with an empty numba cache")
     ap.add_argument("--cold-runs", type=int, default=2, help="runs per tree of the cold variant")
     ap.add_argument("--tiny", action="store_true", help="one run, import and a small sweep (CI)")
@@ -158,7 +184,7 @@ def main(argv: list[str] | None = None) -> int:
     variants = ["numba", "no_numba"] if numba else ["no_numba"]
     scratch = Path(tempfile.mkdtemp(prefix="bench_startup_"))
     try:
-        trees = Trees(a.a, a.b, scratch)
+        trees = Trees(a.a, a.b, scratch, own_numba_cache=not a.tiny)
         doc = {
             "a": trees.paths["a"],
             "b": trees.paths["b"],

@@ -20,5 +20,6 @@ def test_bench_startup_tiny():
             for side in ("a", "b"):
                 assert len(v[side]["times_s"]) == 1
                 assert 0 < v[side]["best_s"] <= v[side]["median_s"]
+                assert v[side]["cpu_best_s"] > 0
             assert v["ratio_b_over_a"] > 0
             assert v["same_output"] is True  # the same tree printed the same sweep
