@@ -6,6 +6,7 @@ The package by layer, lowest first: a module imports only from the entries liste
 (the import-linter contract in ``pyproject.toml`` is the exact rule; the suite runs it).
 
 - ``_version``: the package version, alone (readable without importing the package)
+- ``_lazy``: a module imported at its first use (scipy's submodules: a fast start)
 - ``units``: SI constants and conversion factors, the display units of result quantities
 - ``errors``: the exception and warning classes and the one-line error message format
 - ``_validate``: the one set of number validators (integers, positive numbers, bounds, fractions)
@@ -29,45 +30,60 @@ The package by layer, lowest first: a module imports only from the entries liste
 
 ``data/`` is not a module: the catalogue bridges, trains and track profiles as TOML (and CSV)
 files, every number with its source.
+
+``import modal_tbi`` imports nothing but the version (issue 24: a fast start): each public
+name (``modal_tbi.sweep``, ``from modal_tbi import check``, ...) and each subpackage
+(``modal_tbi.bridges``) is imported on first use (PEP 562 module ``__getattr__``).
 """
 
+from __future__ import annotations
+
+import importlib
+import importlib.util
+from typing import TYPE_CHECKING, Any
+
 from ._version import __version__
-from .analysis import AnalysisOptions, load_effects, simulate, sweep
-from .bridges import (
-    ContinuousBeam,
-    ModalTable,
-    SimplySupportedBeam,
-    SpanSeries,
-    SpringSupportedBeam,
-    Support,
-    list_bridges,
-    load_bridge,
-)
-from .errors import (
-    DataFileError,
-    InvalidModelError,
-    ModalTBIError,
-    SolverError,
-    UnknownNameError,
-)
-from .modes import ModeSet
-from .results import Peak, RunInfo, SweepResult, TimeResponse
-from .results.design import CheckResult
-from .studies.check import check
-from .studies.damping_fit import DampingFit, fit_additional_damping
-from .trains import (
-    Train,
-    TrainSet,
-    Vehicle,
-    VehicleData,
-    freight_train,
-    hslm_a,
-    hslm_a_set,
-    ice2,
-    list_trains,
-    load_train,
-    regular_train,
-)
+
+#: where each public name lives (imported from there at first use)
+_EXPORTS: dict[str, tuple[str, ...]] = {
+    ".analysis": ("AnalysisOptions", "load_effects", "simulate", "sweep"),
+    ".bridges": (
+        "ContinuousBeam",
+        "ModalTable",
+        "SimplySupportedBeam",
+        "SpanSeries",
+        "SpringSupportedBeam",
+        "Support",
+        "list_bridges",
+        "load_bridge",
+    ),
+    ".errors": (
+        "DataFileError",
+        "InvalidModelError",
+        "ModalTBIError",
+        "SolverError",
+        "UnknownNameError",
+    ),
+    ".modes": ("ModeSet",),
+    ".results": ("Peak", "RunInfo", "SweepResult", "TimeResponse"),
+    ".results.design": ("CheckResult",),
+    ".studies.check": ("check",),
+    ".studies.damping_fit": ("DampingFit", "fit_additional_damping"),
+    ".trains": (
+        "Train",
+        "TrainSet",
+        "Vehicle",
+        "VehicleData",
+        "freight_train",
+        "hslm_a",
+        "hslm_a_set",
+        "ice2",
+        "list_trains",
+        "load_train",
+        "regular_train",
+    ),
+}
+_WHERE = {name: module for module, names in _EXPORTS.items() for name in names}
 
 __all__ = [
     "AnalysisOptions",
@@ -109,3 +125,62 @@ __all__ = [
     "simulate",
     "sweep",
 ]
+
+if TYPE_CHECKING:  # the same names for type checkers and editors (checked by a unit test)
+    from .analysis import AnalysisOptions, load_effects, simulate, sweep
+    from .bridges import (
+        ContinuousBeam,
+        ModalTable,
+        SimplySupportedBeam,
+        SpanSeries,
+        SpringSupportedBeam,
+        Support,
+        list_bridges,
+        load_bridge,
+    )
+    from .errors import (
+        DataFileError,
+        InvalidModelError,
+        ModalTBIError,
+        SolverError,
+        UnknownNameError,
+    )
+    from .modes import ModeSet
+    from .results import Peak, RunInfo, SweepResult, TimeResponse
+    from .results.design import CheckResult
+    from .studies.check import check
+    from .studies.damping_fit import DampingFit, fit_additional_damping
+    from .trains import (
+        Train,
+        TrainSet,
+        Vehicle,
+        VehicleData,
+        freight_train,
+        hslm_a,
+        hslm_a_set,
+        ice2,
+        list_trains,
+        load_train,
+        regular_train,
+    )
+
+
+def __getattr__(name: str) -> Any:
+    """A public name or a subpackage, imported at first use (then a plain global)."""
+    module = _WHERE.get(name)
+    if module is not None:
+        value = getattr(importlib.import_module(module, __name__), name)
+    elif name.isidentifier() and not name.startswith("__") and _is_submodule(name):
+        value = importlib.import_module(f".{name}", __name__)
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def _is_submodule(name: str) -> bool:
+    return importlib.util.find_spec(f"{__name__}.{name}") is not None
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

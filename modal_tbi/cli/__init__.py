@@ -7,6 +7,8 @@ internal error (any other exception: one line saying so, the traceback with ``--
 
 - ``parser``: the argument parser (sub-commands and flags are a contract with users' scripts)
 - ``commands``: one function per sub-command, each calling one API function
+- ``warmup``: ``modal-tbi warmup`` (numba kernels compiled ahead), the note of a first compile
+- ``__main__``: ``python -m modal_tbi.cli`` runs the command line
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from ..analysis.speeds import parse_speeds
 from ..errors import InvalidModelError, ModalTBIError
 from .commands import COMMANDS
 from .parser import build_parser
+from .warmup import enable_compile_note
 
 __all__ = ["COMMANDS", "build_parser", "main", "parse_speeds"]
 
@@ -50,6 +53,7 @@ def _main(argv: list[str] | None) -> int:
     except SystemExit as exc:  # argparse: --help / --version (0) or usage error (2)
         return int(exc.code or 0)
     a.argv = list(sys.argv[1:] if argv is None else argv)
+    enable_compile_note()  # one line on stderr if numba compiles a kernel (not on a cache load)
     try:
         return COMMANDS[a.command](a)
     except BrokenPipeError:  # output piped into e.g. `head`: stop quietly

@@ -27,9 +27,9 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy import optimize
 
 from .. import _json
+from .._lazy import lazy_module
 from .._version import __version__
 from ..analysis import sweep
 from ..analysis.options import AnalysisOptions, resolve_options
@@ -42,6 +42,8 @@ from ..solvers.load_models import TBI_MODELS, get_load_model
 from ..trains import Train, TrainSet, characteristic_length, load_train
 from ..units import KMH_PER_MS
 from .runner import gathered_warnings
+
+optimize = lazy_module("scipy.optimize")  # imported at first use (issue 24: fast import)
 
 FloatArray = NDArray[np.float64]
 CRITERIA = ("highest-peak", "per-resonance", "envelope")
