@@ -35,7 +35,7 @@ from numpy.typing import NDArray
 from ..errors import ModalTBIError
 from ..modes import ModeSet
 from ..results import RefinedPeak
-from ..solvers.peaks import PeakResult
+from ..solvers.peak_result import PeakResult
 from ..trains import Train, characteristic_length
 from ..units import KMH_PER_MS
 from .options import REFINE_THRESHOLD

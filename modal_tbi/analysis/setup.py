@@ -24,7 +24,7 @@ from ..modes import ModeSet, ModeShapes
 from ..modes.approach import DEFAULT_APPROACH_LENGTH, track_line
 from ..modes.rail import rail_path
 from ..results import RunInfo
-from ..solvers.peaks import PeakResult
+from ..solvers.peak_result import PeakResult
 from ..trains import Train, TrainSet, load_train
 from ..units import KMH_PER_MS, KN, G
 from .options import AnalysisOptions

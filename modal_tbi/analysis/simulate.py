@@ -16,7 +16,8 @@ from ..excitation.track import NO_VEHICLE, as_irregularity, describe
 from ..results import Peak, RunInfo, TimeResponse
 from ..solvers.load_models import LoadModel, get_load_model
 from ..solvers.moving_forces import MAX_SAMPLES, solve_modal, time_history
-from ..solvers.peaks import PeakResult, free_vibration_history, peaks
+from ..solvers.peak_result import PeakResult
+from ..solvers.peaks import free_vibration_history, peaks
 from ..trains import Train, TrainSet, load_train
 from ..units import KMH_PER_MS
 from .options import AnalysisOptions, resolve_options

@@ -19,7 +19,8 @@ from ..solvers.interaction import CoupledProblem, fixed_step_sweep
 from ..solvers.interaction.contact import with_contact_spring
 from ..solvers.load_models import LoadModel
 from ..solvers.moving_forces import mf_resources, solve_modal
-from ..solvers.peaks import PeakResult, PeakSearch, contributing_modes, peaks
+from ..solvers.peak_result import PeakResult
+from ..solvers.peaks import PeakSearch, contributing_modes, peaks
 from ..trains import Train
 from .setup import Setup
 

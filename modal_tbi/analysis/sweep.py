@@ -23,7 +23,7 @@ from ..solvers import _compiled as compiled_kernels
 from ..solvers.interaction.fixed_step import fixed_step_resources
 from ..solvers.load_models import LoadModel, get_load_model
 from ..solvers.moving_forces import mf_resources
-from ..solvers.peaks import PeakResult
+from ..solvers.peak_result import PeakResult
 from ..trains import Train, TrainSet
 from ..units import KMH_PER_MS
 from . import refine as refine_

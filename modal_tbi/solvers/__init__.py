@@ -2,7 +2,8 @@
 
 - ``events``: the speed-independent axle events
 - ``moving_forces``: the exact closed-form moving-force solution, vectorised over speeds
-- ``peaks``: exact peak search in time; `PeakResult` of every solver; free-vibration peaks
+- ``peaks``: exact peak search in time; free-vibration peaks
+- ``peak_result``: `PeakResult`, the one result type of every solver
 - ``load_models``: the one registry of load models (MF, MM, QC, SIM, RB1, RB2)
 - ``_compiled``: optional numba kernels of the exact moving-force path (numpy stays reference)
 - ``interaction/``: the coupled train–bridge problem, its integrators and the vehicle systems
@@ -11,7 +12,8 @@
 from .events import Events, build_events
 from .load_models import LOAD_MODELS, MODELS, TBI_MODELS, LoadModel, get_load_model
 from .moving_forces import ModalSolution, solve_modal, time_history
-from .peaks import PeakResult, PeakSearch, free_vibration_peaks, peaks
+from .peak_result import PeakResult
+from .peaks import PeakSearch, free_vibration_peaks, peaks
 
 __all__ = [
     "LOAD_MODELS",

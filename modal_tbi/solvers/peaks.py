@@ -1,4 +1,4 @@
-"""Peak search over time on exact modal solutions, and the result type of every solver.
+"""Peak search over time on exact modal solutions.
 
 Peaks
 -----
@@ -11,15 +11,13 @@ last axle leaves is followed until its bound (decaying as ``exp(-zeta omega t)``
 peak found, so a late peak cannot be missed.  (Undamped bridges: followed for ``tail_periods``
 periods of f1.)
 
-`PeakResult` is the one result type of every solver (moving forces, fixed-step and ivp
-interaction): peaks and their times per speed and output point, plus the interaction outputs
-(contact ratio, car-body acceleration) where the load model has them.
+The result type of every solver, `PeakResult`, is in `peak_result` (importable from here too).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -28,6 +26,7 @@ from ..errors import InvalidModelError
 from ..modes import ModeShapes
 from . import _compiled
 from .moving_forces import _EXP_CLIP, MAX_SAMPLES, ModalSolution, _chunks, _homogeneous
+from .peak_result import PeakResult as PeakResult  # re-exported: its home until it moved
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -733,57 +732,6 @@ def peaks(
     return out
 
 
-@dataclass(frozen=True, eq=False)
-class PeakResult:
-    """Peaks of one load model over a set of speeds: the result type of every solver.
-
-    Attributes
-    ----------
-    acceleration, displacement : (n_v, n_obs)   max |a| [m/s^2], max |w| [m] at the points
-    acceleration_time, displacement_time : (n_v, n_obs)   time of the maxima [s]
-    min_contact_ratio : (n_v,) or None   min over time and on-span wheels of F_j / P_j [-]
-        (interaction models; None for moving forces)
-    min_contact_axle : (n_v,) int or None   axle index of that minimum
-    min_contact_x : (n_v,) or None   its position on the span [m]
-    max_body_acc : (n_v,) or None   peak car-body (sprung mass) acceleration [m/s^2] while the
-        car has a wheel on the span (within a step)
-    max_load_ratio : (n_v, n_axles) or None   largest dynamic wheel-load ratio |F_j - P_j| / P_j
-        (Delta Q / Q) of every axle while it is on the span [-] (interaction models)
-    separations : tuple of dict or None   unilateral contact (``ivp``): every lift-off of a
-        wheel, {"axle", "t_start", "t_end" (None: in the air at the end), "duration_s",
-        "x_start_m"}
-    n_steps : int   time steps (fixed-step), right-hand-side evaluations (ivp), 0 (exact MF)
-    dt : (n_v,) or None   time step per speed [s] (None for the exact MF solution)
-    history : dict or None   time histories (single-speed runs): "t", "q", "qdd", "y", "ydd",
-        "contact" (n_w, n_t) while the train is on the span, and the bridge state when the last
-        wheel leaves: "t_exit", "q_exit", "qd_exit" (interaction models)
-    """
-
-    acceleration: FloatArray
-    displacement: FloatArray
-    acceleration_time: FloatArray
-    displacement_time: FloatArray
-    min_contact_ratio: FloatArray | None = None
-    min_contact_axle: NDArray[np.int_] | None = None
-    min_contact_x: FloatArray | None = None
-    max_body_acc: FloatArray | None = None
-    max_load_ratio: FloatArray | None = None
-    separations: tuple[dict, ...] | None = None
-    n_steps: int = 0
-    dt: FloatArray | None = None
-    history: dict | None = field(default=None)
-
-    @classmethod
-    def from_search(cls, found: dict[int, PeakSearch]) -> PeakResult:
-        """The moving-force result from `peaks` (orders 0 and 2)."""
-        return cls(
-            acceleration=found[2].value,
-            displacement=found[0].value,
-            acceleration_time=found[2].time,
-            displacement_time=found[0].time,
-        )
-
-
 def parabolic_peak(
     y0: FloatArray, y1: FloatArray, y2: FloatArray, valid: NDArray[np.bool_]
 ) -> tuple[FloatArray, FloatArray]:
@@ -797,10 +745,6 @@ def parabolic_peak(
         sh = np.where(valid & (den < 0), 0.5 * (y0 - y2) / den, 0.0)
     sh = np.clip(np.nan_to_num(sh), -1, 1)
     return np.where(valid, np.maximum(y1 - 0.25 * (y0 - y2) * sh, y1), y1), sh
-
-
-#: the name the interaction solvers used for `PeakResult`
-TBIPeaks = PeakResult
 
 
 def free_vibration_history(

@@ -10,7 +10,7 @@ integrators.
 - ``_compiled``: the fixed-step time loop as an optional numba kernel (numpy stays reference)
 """
 
-from ..peaks import PeakResult, TBIPeaks
+from ..peak_result import PeakResult, TBIPeaks
 from .fixed_step import fixed_step, fixed_step_sweep, foh_coefficients
 from .ivp import ivp
 from .problem import CoupledProblem

@@ -19,7 +19,7 @@ from ... import _limits
 from ...errors import SolverError
 from ...modes import ModeShapes
 from ..moving_forces import mf_resources, n_particular_terms, solve_modal
-from ..peaks import PeakResult
+from ..peak_result import PeakResult
 from . import _compiled
 from ._tracking import ContactTracker, HistoryRecorder, PeakTracker, free_vibration_tail
 

@@ -16,7 +16,8 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 from ...errors import SolverError
-from ..peaks import PeakResult, parabolic_peak
+from ..peak_result import PeakResult
+from ..peaks import parabolic_peak
 from ._tracking import free_vibration_tail
 
 if TYPE_CHECKING:

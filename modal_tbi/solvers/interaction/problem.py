@@ -55,7 +55,7 @@ from numpy.typing import NDArray
 from ...errors import InvalidModelError, PlausibilityWarning
 from ...excitation.track import Evaluator, Irregularity
 from ...modes import ModeShapes
-from ..peaks import PeakResult
+from ..peak_result import PeakResult
 from .fixed_step import fixed_step
 from .ivp import ivp
 from .vehicles import VehicleSystem
