@@ -35,7 +35,7 @@ from numpy.typing import NDArray
 from scipy.optimize import minimize_scalar
 
 from ..errors import InvalidModelError
-from .chain import ModeSet
+from .modeset import ModeSet
 
 FloatArray = NDArray[np.float64]
 
