@@ -11,8 +11,6 @@ from __future__ import annotations
 import csv
 import dataclasses as dc
 import math
-import os
-import re
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -22,12 +20,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._toml import read_toml, short_repr, unknown_keys
+from .._toml import short_repr
 from ..analysis import sweep
 from ..analysis.options import MAX_WORKERS
-from ..analysis.speeds import parse_speeds
-from ..bridges import catalogue_bridges, load_bridge
-from ..codes.erri_d214 import SPEED_BAND_KMH
+from ..bridges import load_bridge
 from ..errors import (
     ContactLossWarning,
     DataFileError,
@@ -35,7 +31,6 @@ from ..errors import (
     bad_value,
     closest_name,
 )
-from ..solvers.load_models import MODELS
 from ..stats.doe import (
     LETTERS,
     Lenth,
@@ -46,8 +41,11 @@ from ..stats.doe import (
     lenth,
     parse_generators,
 )
-from ..trains import CATALOGUE_NAMES, TrainSet, Vehicle, load_train
+from ..trains import TrainSet, Vehicle, load_train
 from ..units import KMH_PER_MS
+from .design_file import DESIGN_KEYS as DESIGN_KEYS  # re-exported: the design file's keys
+from .design_file import FACTOR_KEYS as FACTOR_KEYS
+from .design_file import RESPONSES, Design, Factor, _is_number, _model_name, load_design
 from .runner import run_tasks
 
 FloatArray = NDArray[np.float64]
@@ -71,25 +69,6 @@ VEHICLE_PARAMETERS = (
 )
 TRAIN_PARAMETERS = ("axle_load",) + VEHICLE_PARAMETERS
 QUALITATIVE = ("model", "train")
-RESPONSES = ("acceleration", "displacement", "reduction")
-
-
-@dataclass(frozen=True)
-class Factor:
-    """A two-level factor: a parameter with its low and high values.
-
-    Quantitative parameters: bridge ``EI``, ``mass_per_length``, ``damping_ratio``, ``k_phi``,
-    ``k_v`` (both supports of a spring-supported beam), train ``axle_load`` (load factor) and
-    vehicle data fields (``primary_stiffness`` ...; factors on the catalogue values).  Give
-    ``low``/``high`` or ``relative`` (low = base (1 - r), high = base (1 + r)).  Qualitative:
-    ``model`` (e.g. "MF"/"SIM") and ``train`` (two catalogue names).
-    """
-
-    name: str
-    parameter: str
-    low: object = None
-    high: object = None
-    relative: float | None = None
 
 
 def _apply(task: dict) -> dict:
@@ -397,10 +376,6 @@ def _design(k: int, generators: Mapping[str, str] | str | None) -> tuple[FloatAr
     return des.matrix, des.aliases(2)
 
 
-def _is_number(value: object) -> bool:
-    return not isinstance(value, bool) and isinstance(value, int | float | np.integer | np.floating)
-
-
 def _check_factor(f: object, i: int) -> Factor:
     """Types and names of one factor (the levels are checked by `_levels`)."""
     if not isinstance(f, Factor):
@@ -523,14 +498,6 @@ def _check_value(f: Factor, value: float, br) -> None:
             dc.replace(br, **{f.parameter: value})
     except InvalidModelError as exc:
         raise InvalidModelError(f"factor {f.name} level {value:g}: {exc}") from None
-
-
-def _model_name(value: object, where: str) -> str:
-    if not isinstance(value, str) or value.strip().upper() not in MODELS:
-        hint = closest_name(str(value), list(MODELS))
-        did = f"did you mean {hint!r}? " if hint else ""
-        raise bad_value(where, value, f"{did}use one of {', '.join(MODELS)}")
-    return value.strip().upper()
 
 
 def _check_system(factors: list[Factor], levels: list, train, model: str, response: str) -> None:
@@ -726,232 +693,6 @@ def screen(
         contact_loss=flags,
         min_contact_ratio=ratios,
         log=bool(log),
-    )
-
-
-# --------------------------------------------------------------------------------------------
-# design files
-# --------------------------------------------------------------------------------------------
-
-DESIGN_KEYS = (
-    "bridge",
-    "train",
-    "speeds_kmh",
-    "response",
-    "model",
-    "generators",
-    "workers",
-    "scheduler",
-    "log",
-    "factor",
-)
-"""Top-level keys of a design TOML file (any other key is an error)."""
-
-FACTOR_KEYS = ("name", "parameter", "low", "high", "relative")
-"""Keys of a ``[[factor]]`` table."""
-
-
-@dataclass(frozen=True, eq=False)
-class Design:
-    """A checked design file: the arguments of `screen` and the notes made while reading.
-
-    ``scheduler`` is the dask address to use: only ever the one given by the caller (the
-    command line), never one read from the file.
-    """
-
-    path: Path
-    bridge: str
-    train: str
-    factors: tuple[Factor, ...]
-    speeds: FloatArray
-    model: str
-    response: str
-    generators: str | dict | None
-    log: bool
-    workers: int | None
-    scheduler: str | None
-    warnings: tuple[str, ...]
-
-
-def _unknown_keys(keys, allowed: Sequence[str], where: str) -> None:
-    unknown_keys(keys, allowed, where)
-
-
-def _typed(data: Mapping, key: str, types: tuple, where: str, fix: str, default: Any = None):
-    """``data[key]`` if it has one of `types` (booleans are not numbers), else the default."""
-    if key not in data:
-        return default
-    value = data[key]
-    ok = isinstance(value, types) and not (isinstance(value, bool) and bool not in types)
-    if not ok:
-        raise DataFileError(f"{where}: field {key!r} = {short_repr(value)} is invalid: {fix}")
-    return value
-
-
-def _inside(path: Path, folder: Path) -> bool:
-    try:
-        path.resolve().relative_to(folder.resolve())
-    except (ValueError, OSError, RuntimeError):
-        return False
-    return True
-
-
-def _resolve(value: str, kind: str, folder: Path, where: str, notes: list[str]) -> str:
-    """A bridge or train named in a design file: a catalogue name stays as it is; a path is
-    taken relative to the design file's folder, and a note is made when it leaves it."""
-    key = value.strip().lower()
-    if kind == "bridge":
-        if key in catalogue_bridges():
-            return value
-        is_path = Path(value).suffix.lower() == ".toml" or (folder / value).exists()
-    else:
-        if key in {n.lower() for n in CATALOGUE_NAMES} or key.startswith("regular"):
-            return value
-        is_path = Path(value).suffix.lower() in (".toml", ".csv") or (folder / value).exists()
-    if not (is_path or os.sep in value or "/" in value):
-        return value  # not a path: the loader names it unknown and suggests a name
-    p = Path(value).expanduser()
-    if not p.is_absolute():
-        p = folder / p
-    if not _inside(p, folder):
-        notes.append(
-            f"{where}: {kind} {value!r} is outside the design file's folder ({p}): "
-            "check that it is the file you mean"
-        )
-    return str(p)
-
-
-def _factor_from_table(t: object, i: int, folder: Path, where: str, notes: list[str]) -> Factor:
-    fw = f"{where} [[factor]] {i + 1}"
-    if not isinstance(t, dict):
-        raise DataFileError(
-            f"{fw}: is not a table: write [[factor]] with name = ..., parameter = ..."
-        )
-    _unknown_keys(t, FACTOR_KEYS, fw)
-    for key in ("name", "parameter"):
-        if key not in t:
-            raise DataFileError(f"{fw}: field {key!r} is missing: add it (see README)")
-        if not isinstance(t[key], str) or not t[key].strip():
-            raise DataFileError(
-                f"{fw}: field {key!r} = {short_repr(t[key])} is not text: write it in quotes"
-            )
-    for key in ("low", "high", "relative"):
-        if key in t and not (isinstance(t[key], str) or _is_number(t[key])):
-            raise DataFileError(
-                f"{fw}: field {key!r} = {short_repr(t[key])} is invalid: give a number "
-                "(or a name for a model/train factor)"
-            )
-    low, high = t.get("low"), t.get("high")
-    if t["parameter"] == "train":
-        low = _resolve(low, "train", folder, fw, notes) if isinstance(low, str) else low
-        high = _resolve(high, "train", folder, fw, notes) if isinstance(high, str) else high
-    return Factor(t["name"], t["parameter"], low, high, t.get("relative"))
-
-
-def _design_speeds(data: Mapping, where: str) -> FloatArray:
-    """The ``speeds_kmh`` of a design file (text or a list of numbers) -> speeds [m/s]."""
-    default_band = "{:g}:{:g}:1".format(*SPEED_BAND_KMH)
-    speeds = _typed(
-        data, "speeds_kmh", (str, list), where, 'write e.g. "150:350:1" or [150, 200]', default_band
-    )
-    if isinstance(speeds, list):
-        for i, x in enumerate(speeds):
-            if not _is_number(x):
-                raise DataFileError(
-                    f"{where}: field 'speeds_kmh' entry {i} = {short_repr(x)} is not a number: "
-                    "give speeds in km/h"
-                )
-        speeds = ",".join(repr(float(x)) for x in speeds)
-    try:
-        v = parse_speeds(speeds)
-    except InvalidModelError as exc:
-        raise DataFileError(f"{where}: field 'speeds_kmh': {exc}") from None
-    if not np.all(np.isfinite(v)):
-        raise DataFileError(f"{where}: field 'speeds_kmh' = {speeds!r}: give finite speeds in km/h")
-    return v
-
-
-def _design_options(data: Mapping, where: str) -> tuple:
-    """(response, model, generators, log, workers) of a design file, typed and checked."""
-    response = _typed(
-        data, "response", (str,), where, f"use one of {', '.join(RESPONSES)}", "acceleration"
-    )
-    if response not in RESPONSES:
-        hint = closest_name(response, list(RESPONSES))
-        did = f"did you mean {hint!r}? " if hint else ""
-        raise DataFileError(
-            f"{where}: field 'response' = {response!r}: {did}use one of {', '.join(RESPONSES)}"
-        )
-    model = _typed(data, "model", (str,), where, f"use one of {', '.join(MODELS)}", "MF")
-    try:
-        model = _model_name(model, "model")
-    except InvalidModelError as exc:
-        raise DataFileError(f"{where}: field {exc}") from None
-    generators = _typed(data, "generators", (str, dict), where, 'write e.g. generators = "D=ABC"')
-    log = _typed(data, "log", (bool,), where, "write true or false (without quotes)", False)
-    workers = _typed(data, "workers", (int,), where, "give a whole number of processes >= 1")
-    if workers is not None and not 1 <= workers <= MAX_WORKERS:
-        raise DataFileError(
-            f"{where}: field 'workers' = {workers!r} is invalid: give a whole number of "
-            f"processes, 1 to {MAX_WORKERS}"
-        )
-    return response, model, generators, log, workers
-
-
-def load_design(path, *, scheduler: str | None = None) -> Design:
-    """Read and check a design TOML file (keys in the README), without running it.
-
-    Every key and type is checked (an unknown key is an error with a suggestion); bridge and
-    train files are found relative to the design file's folder (a note is recorded when one is
-    outside it).  A ``scheduler`` key is read but not used: dask exchanges pickled data, so the
-    address must come from the caller (`scheduler`, the command line's ``--scheduler``).
-    """
-    data = read_toml(path)
-    p = Path(path)
-    where = str(p)
-    folder = p.parent
-    _unknown_keys(data, DESIGN_KEYS, where)
-    for key in ("bridge", "train", "factor"):
-        if key not in data:
-            raise DataFileError(f"{where}: field {key!r} is missing: add it (see README)")
-    notes: list[str] = []
-    text = "write it in quotes"
-    bridge = _typed(data, "bridge", (str,), where, "give a catalogue name or a bridge TOML path")
-    train = _typed(data, "train", (str,), where, "give a catalogue name or a train file path")
-    for key, value in (("bridge", bridge), ("train", train)):
-        if not value.strip():
-            raise DataFileError(f"{where}: field {key!r} is empty: give a name or a file path")
-    bridge = _resolve(bridge, "bridge", folder, where, notes)
-    train = _resolve(train, "train", folder, where, notes)
-    v = _design_speeds(data, where)
-    response, model, generators, log, workers = _design_options(data, where)
-    in_file = _typed(data, "scheduler", (str,), where, text)
-    if in_file is not None and scheduler is None:
-        plain = re.compile(r"[\w.:/@\[\]+-]+")
-        cmd_file = where if plain.fullmatch(where) else "DESIGN.toml"
-        cmd_address = in_file if plain.fullmatch(in_file) else "ADDRESS"
-        raise DataFileError(
-            f"{where}: field 'scheduler' = {short_repr(in_file)} is not used from a data file "
-            "(dask exchanges pickled data): if you trust it, pass it on the command line: "
-            f"modal-tbi screen {cmd_file} --scheduler {cmd_address}"
-        )
-    tables = data["factor"]
-    if not isinstance(tables, list):
-        raise DataFileError(f"{where}: 'factor' must be an array of tables: write [[factor]]")
-    factors = tuple(_factor_from_table(t, i, folder, where, notes) for i, t in enumerate(tables))
-    return Design(
-        path=p,
-        bridge=bridge,
-        train=train,
-        factors=factors,
-        speeds=v,
-        model=model,
-        response=response,
-        generators=generators,
-        log=log,
-        workers=workers,
-        scheduler=scheduler,
-        warnings=tuple(notes),
     )
 
 
