@@ -16,7 +16,7 @@ from os import PathLike
 from pathlib import Path
 from typing import Any
 
-from .errors import DataFileError, closest_name
+from .errors import DataFileError, did_you_mean
 
 try:
     import tomllib
@@ -134,8 +134,7 @@ def unknown_keys(keys, allowed, where: str, what: str = "", lead: str = "allowed
     allowed = list(allowed)
     for key in keys:
         if key not in allowed:
-            hint = closest_name(str(key), allowed)
-            did = f"did you mean {hint!r}? " if hint else ""
             raise DataFileError(
-                f"{where}: unknown field {key!r}{what}: {did}{lead} {', '.join(allowed)}"
+                f"{where}: unknown field {key!r}{what}: {did_you_mean(str(key), allowed)}{lead} "
+                f"{', '.join(allowed)}"
             )

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .._toml import read_toml, short_repr
-from ..errors import DataFileError, InvalidModelError, bad_value, closest_name, unknown_name
+from ..errors import DataFileError, InvalidModelError, bad_value, did_you_mean, unknown_name
 from .beams import SimplySupportedBeam, SpringSupportedBeam, Support
 from .continuous import ContinuousBeam
 from .series import SpanSeries
@@ -60,11 +60,9 @@ def bridge_from_dict(data: dict, where: str = "bridge") -> Bridge:
     allowed = sorted(_TOP_KEYS | {"left", "right", "spans_m", "supports", "decks", *_COUPLING_KEYS})
     unknown = sorted(set(data) - set(allowed), key=str)
     if unknown:
-        hint = closest_name(str(unknown[0]), allowed)
-        did = f" (did you mean {hint!r}?)" if hint else ""
         raise DataFileError(
-            f"{where}: unknown field(s) {[short_repr(k, 40) for k in unknown][:5]}{did}: "
-            f"allowed are {allowed}"
+            f"{where}: unknown field(s) {[short_repr(k, 40) for k in unknown][:5]}: "
+            f"{did_you_mean(str(unknown[0]), allowed)}allowed are {allowed}"
         )
     kind = data.get("type")
     if kind not in ("simply-supported", "spring-supported", "continuous", "series"):
@@ -113,11 +111,10 @@ def bridge_from_dict(data: dict, where: str = "bridge") -> Bridge:
                 )
             bad = sorted(set(t) - _SUPPORT_KEYS, key=str)
             if bad:
-                hint = closest_name(str(bad[0]), sorted(_SUPPORT_KEYS))
-                did = f" (did you mean {hint!r}?)" if hint else ""
                 raise DataFileError(
-                    f"{where}: [{side}] unknown field(s) {[short_repr(k, 40) for k in bad][:5]}"
-                    f"{did}: allowed {sorted(_SUPPORT_KEYS)}"
+                    f"{where}: [{side}] unknown field(s) {[short_repr(k, 40) for k in bad][:5]}: "
+                    f"{did_you_mean(str(bad[0]), sorted(_SUPPORT_KEYS))}allowed "
+                    f"{sorted(_SUPPORT_KEYS)}"
                 )
             sides[side] = Support(
                 k_v=_toml_number(t, "k_v_N_per_m", f"{where} [{side}]", math.inf),

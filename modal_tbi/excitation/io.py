@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from .._toml import read_text, read_toml, short_repr, unknown_keys
-from ..errors import DataFileError, InvalidModelError, closest_name
+from ..errors import DataFileError, InvalidModelError, did_you_mean
 from .profiles import (
     CosineDip,
     CosineStep,
@@ -65,8 +65,7 @@ def _number(data: dict[str, Any], key: str, p: Path, default: float = 0.0) -> fl
 def spectrum_function(name: str):
     """The one-sided density S(Omega) of a spectrum named in `SPECTRA`."""
     if name not in SPECTRA:
-        hint = closest_name(str(name), list(SPECTRA))
-        did = f"did you mean {hint!r}? " if hint else ""
+        did = did_you_mean(str(name), list(SPECTRA))
         raise InvalidModelError(
             f"spectrum={short_repr(name)} is not known: {did}use one of {', '.join(SPECTRA)}"
         )
@@ -201,8 +200,7 @@ def load_profile(path: str | PathLike[str]) -> Profile:
     if not p.exists() and str(path) in catalogue_profiles():
         return profile_from_toml(PROFILE_DIR / f"{path}.toml")
     if not p.exists() and not p.suffix:
-        hint = closest_name(str(path), catalogue_profiles())
-        did = f"did you mean {hint!r}? " if hint else ""
+        did = did_you_mean(str(path), catalogue_profiles())
         raise InvalidModelError(
             f"irregularity={str(path)!r} is neither a file nor a shipped profile: {did}use "
             f"one of {', '.join(catalogue_profiles())} or a .toml / .csv file"

@@ -22,7 +22,7 @@ from ..analysis.options import MAX_WORKERS
 from ..analysis.speeds import parse_speeds
 from ..bridges import catalogue_bridges
 from ..codes.erri_d214 import SPEED_BAND_KMH
-from ..errors import DataFileError, InvalidModelError, bad_value, closest_name
+from ..errors import DataFileError, InvalidModelError, bad_value, did_you_mean
 from ..solvers.load_models import MODELS
 from ..trains import CATALOGUE_NAMES
 
@@ -55,8 +55,7 @@ def _is_number(value: object) -> bool:
 
 def _model_name(value: object, where: str) -> str:
     if not isinstance(value, str) or value.strip().upper() not in MODELS:
-        hint = closest_name(str(value), list(MODELS))
-        did = f"did you mean {hint!r}? " if hint else ""
+        did = did_you_mean(str(value), list(MODELS))
         raise bad_value(where, value, f"{did}use one of {', '.join(MODELS)}")
     return value.strip().upper()
 
@@ -205,8 +204,7 @@ def _design_options(data: Mapping, where: str) -> tuple:
         data, "response", (str,), where, f"use one of {', '.join(RESPONSES)}", "acceleration"
     )
     if response not in RESPONSES:
-        hint = closest_name(response, list(RESPONSES))
-        did = f"did you mean {hint!r}? " if hint else ""
+        did = did_you_mean(response, list(RESPONSES))
         raise DataFileError(
             f"{where}: field 'response' = {response!r}: {did}use one of {', '.join(RESPONSES)}"
         )

@@ -29,7 +29,7 @@ from ..errors import (
     DataFileError,
     InvalidModelError,
     bad_value,
-    closest_name,
+    did_you_mean,
 )
 from ..stats.doe import (
     LETTERS,
@@ -386,8 +386,7 @@ def _check_factor(f: object, i: int) -> Factor:
         )
     allowed = BRIDGE_PARAMETERS + TRAIN_PARAMETERS + QUALITATIVE
     if not isinstance(f.parameter, str) or f.parameter not in allowed:
-        hint = closest_name(str(f.parameter), list(allowed))
-        did = f"did you mean {hint!r}? " if hint else ""
+        did = did_you_mean(str(f.parameter), list(allowed))
         raise bad_value(f"factor {f.name}", f.parameter, f"{did}use one of {', '.join(allowed)}")
     return f
 

@@ -27,7 +27,7 @@ import numpy as np
 
 from .. import _limits
 from .._validate import check_int
-from ..errors import DataFileError, bad_value, closest_name
+from ..errors import DataFileError, bad_value, did_you_mean
 from ..units import KN, TONNE, G
 from .io import DATA_DIR, catalogue_entries, catalogue_file, num, num_list, vehicle_data
 from .model import Train, VehicleData, build_train
@@ -156,9 +156,7 @@ def _canonical(name: str, names: list[str]) -> str:
 
 
 def _suggest(name: str, names: list[str], what: str) -> str:
-    hint = closest_name(name, names)
-    did = f"did you mean {hint!r}? " if hint else ""
-    return f"{did}use a {what}: {', '.join(names)}"
+    return f"{did_you_mean(name, names)}use a {what}: {', '.join(names)}"
 
 
 def _bogie_table(bogie: str) -> dict[str, Any]:

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from .._toml import read_text, read_toml, short_repr, unknown_keys
-from ..errors import DataFileError, InvalidModelError, bad_value, closest_name
+from ..errors import DataFileError, InvalidModelError, bad_value, did_you_mean
 from ..units import KN
 from .model import _POSITION_TOL, DATA_DIR, TRAIN_CATEGORIES, Train, VehicleData, build_train
 
@@ -108,11 +108,10 @@ def vehicle_data(table: dict[str, Any], where: str) -> VehicleData:
             kwargs[key] = value
             continue
         if key not in _VEHICLE_KEYS:
-            hint = closest_name(
+            did = did_you_mean(
                 str(key),
                 [*_VEHICLE_KEYS, "name", "n_axles", "source", "as_moving_forces", "articulated"],
             )
-            did = f"did you mean {hint!r}? " if hint else ""
             raise DataFileError(
                 f"{where}: unknown vehicle field {key!r}: {did}use one of {', '.join(_VEHICLE_KEYS)}"
             )
