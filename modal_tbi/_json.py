@@ -11,6 +11,15 @@ from typing import Any
 import numpy as np
 
 
+def number(x: Any) -> float | None:
+    """`x` as a float, or None where it is None or not finite (the one "non-finite -> null"
+    of the package's documents)."""
+    if x is None:
+        return None
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
 def plain(obj: Any) -> Any:
     """`obj` with numpy values made plain and non-finite floats made None (recursively)."""
     if isinstance(obj, dict):
@@ -24,7 +33,7 @@ def plain(obj: Any) -> Any:
     if isinstance(obj, int | np.integer):
         return int(obj)
     if isinstance(obj, float | np.floating):
-        return float(obj) if math.isfinite(obj) else None
+        return number(obj)
     return obj
 
 

@@ -11,9 +11,10 @@ every check is ``{"check", "value", "limit", "unit", "utilisation", "passed", "t
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any
+
+from .. import _json
 
 #: the check names of the JSON contract
 CHECK_NAMES = (
@@ -61,24 +62,17 @@ class CheckItem:
     def to_dict(self) -> dict[str, Any]:
         return {
             "check": self.check,
-            "value": _num(self.value),
-            "limit": _num(self.limit),
+            "value": _json.number(self.value),
+            "limit": _json.number(self.limit),
             "unit": self.unit,
-            "utilisation": _num(self.utilisation),
+            "utilisation": _json.number(self.utilisation),
             "passed": self.passed,
             "train": self.train,
-            "speed_kmh": _num(self.speed_kmh),
-            "x_m": _num(self.x_m),
+            "speed_kmh": _json.number(self.speed_kmh),
+            "x_m": _json.number(self.x_m),
             "variant": self.variant,
             "note": self.note,
         }
-
-
-def _num(x: float | None) -> float | None:
-    if x is None:
-        return None
-    x = float(x)
-    return x if math.isfinite(x) else None
 
 
 @dataclass(frozen=True, eq=False)

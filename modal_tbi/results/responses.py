@@ -293,7 +293,7 @@ class TimeResponse:
             x_obs=self.x_obs,
             displacement=self.displacement,
             acceleration=self.acceleration,
-            meta=np.array(json.dumps(meta)),
+            meta=np.array(_json.dumps(meta)),
             **extra,
         )
         return p
@@ -706,7 +706,7 @@ class SweepResult:
                 speed=self.speed,
                 x_obs=self.x_obs,
                 meta=np.array(
-                    json.dumps(
+                    _json.dumps(
                         {
                             "bridge": self.bridge,
                             "train": self.train,

@@ -160,17 +160,17 @@ class DampingFit:
     def to_dict(self) -> dict:
         """The `fit-damping --json` document (km/h, m/s^2, %)."""
         doc = {
-            "delta_zeta_percent": _num(self.delta_zeta_percent),
+            "delta_zeta_percent": _json.number(self.delta_zeta_percent),
             "model": self.model,
             "criterion": self.criterion,
             "zeta_percent": 100.0 * self.zeta,
             "peak_mf_ms2": self.peak_mf,
             "peak_tbi_ms2": self.peak_tbi,
-            "peak_mf_fitted_ms2": _num(self.peak_mf_fitted),
+            "peak_mf_fitted_ms2": _json.number(self.peak_mf_fitted),
             "critical_speed_kmh": self.critical_speed_mf * KMH_PER_MS,
             "critical_speed_tbi_kmh": self.critical_speed_tbi * KMH_PER_MS,
-            "critical_speed_fitted_kmh": _num(self.critical_speed_fitted * KMH_PER_MS),
-            "residual": _num(self.residual),
+            "critical_speed_fitted_kmh": _json.number(self.critical_speed_fitted * KMH_PER_MS),
+            "residual": _json.number(self.residual),
             "resonance_in_band": self.resonance_in_band,
             "resonance_order": self.resonance_order,
             "resonance_mode": self.resonance_mode,
@@ -178,7 +178,7 @@ class DampingFit:
             "message": self.message,
             "contact_loss": self.contact_loss,
             "contact_loss_events": [dict(e) for e in self.contact_loss_events],
-            "min_contact_ratio": _num(self.min_contact_ratio),
+            "min_contact_ratio": _json.number(self.min_contact_ratio),
         }
         doc.update(
             {
@@ -197,11 +197,11 @@ class DampingFit:
                 {
                     "k": r.k,
                     "speed_kmh": r.speed * KMH_PER_MS,
-                    "delta_zeta_percent": _num(100.0 * r.delta_zeta),
+                    "delta_zeta_percent": _json.number(100.0 * r.delta_zeta),
                     "peak_mf_ms2": r.peak_mf,
                     "peak_tbi_ms2": r.peak_tbi,
-                    "peak_mf_fitted_ms2": _num(r.peak_mf_fitted),
-                    "residual": _num(r.residual),
+                    "peak_mf_fitted_ms2": _json.number(r.peak_mf_fitted),
+                    "residual": _json.number(r.residual),
                     "resonance_in_band": r.resonance_in_band,
                 }
                 for r in self.per_resonance
@@ -217,9 +217,9 @@ class DampingFit:
             "model": self.model,
             "criterion": self.criterion,
             "n_modes": self.n_modes,
-            "f_max_hz": _num(round(self.f_max_hz, 6)),
+            "f_max_hz": _json.number(round(self.f_max_hz, 6)),
             "zeta_percent": round(100.0 * self.zeta, 9),
-            "delta_zeta_percent": _num(self.delta_zeta_percent),
+            "delta_zeta_percent": _json.number(self.delta_zeta_percent),
             "refined": self.refined,
         }
 
@@ -281,12 +281,8 @@ class DampingFit:
         return plot_damping_fit(self, **kwargs)
 
 
-def _num(x: float) -> float | None:
-    return None if x is None or not math.isfinite(x) else float(x)
-
-
 def _nums(a: FloatArray) -> list[float | None]:
-    return [_num(float(x)) for x in a]
+    return [_json.number(x) for x in a]
 
 
 def _fmt(x: float) -> str:

@@ -15,11 +15,11 @@ import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .. import _json
 from .._toml import short_repr
 from ..analysis import sweep
 from ..analysis.options import MAX_WORKERS
@@ -137,17 +137,6 @@ def _apply(task: dict) -> dict:
     }
 
 
-def _finite(value: Any) -> Any:
-    """Replace non-finite floats by None, recursively (JSON has no NaN or Infinity)."""
-    if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_finite(v) for v in value]
-    if isinstance(value, float | np.floating) and not math.isfinite(float(value)):
-        return None
-    return value
-
-
 @dataclass(frozen=True, eq=False)
 class ScreeningResult:
     """Design, responses and effects of a screening run.
@@ -260,7 +249,7 @@ class ScreeningResult:
                 doc["effects_without_contact_loss"] = self.effects_without_contact_loss()
             except InvalidModelError:  # said in the warnings
                 doc["effects_without_contact_loss"] = None
-        return _finite(doc)
+        return _json.plain(doc)
 
     def to_csv(self, path: str | Path) -> Path:
         """One row per run: run, the coded level of each factor, y, the critical speed
