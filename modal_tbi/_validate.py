@@ -14,7 +14,7 @@ import numpy as np
 
 from .errors import bad_value
 
-__all__ = ["check_int", "fraction", "positive", "at_least"]
+__all__ = ["at_least", "boolean", "check_int", "finite", "fraction", "positive"]
 
 
 def _as_float(parameter: str, value: Any, fix: str) -> float:
@@ -41,11 +41,12 @@ def check_int(value: Any, parameter: str, low: int, high: int | None, fix: str) 
 MAGNITUDE = (1e-30, 1e30)
 
 
-def positive(parameter: str, value: Any, unit: str) -> float:
-    """A finite number > 0 in `unit`, within `MAGNITUDE`."""
-    v = _as_float(parameter, value, f"give a positive number in {unit}")
+def positive(parameter: str, value: Any, unit: str, fix: str | None = None) -> float:
+    """A finite number > 0 in `unit`, within `MAGNITUDE`; `fix` replaces the standard fix of a
+    value that is not a positive number (e.g. to name a flag's unit)."""
+    v = _as_float(parameter, value, fix or f"give a positive number in {unit}")
     if not math.isfinite(v) or v <= 0:
-        raise bad_value(parameter, value, f"give a positive, finite number in {unit}")
+        raise bad_value(parameter, value, fix or f"give a positive, finite number in {unit}")
     if not MAGNITUDE[0] <= v <= MAGNITUDE[1]:
         raise bad_value(
             parameter,
@@ -54,6 +55,22 @@ def positive(parameter: str, value: Any, unit: str) -> float:
             "(beyond them the computation overflows): check the unit",
         )
     return v
+
+
+def finite(parameter: str, value: Any, unit: str) -> float:
+    """A finite number (of any sign) in `unit`; text is not a number here."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
+        raise bad_value(parameter, value, f"give a finite number in {unit}")
+    if not math.isfinite(float(value)):
+        raise bad_value(parameter, value, f"give a finite number in {unit}")
+    return float(value)
+
+
+def boolean(parameter: str, value: Any) -> bool:
+    """True or False (a numpy boolean too); text such as ``"false"`` is refused."""
+    if not isinstance(value, bool | np.bool_):
+        raise bad_value(parameter, value, "use True or False (a boolean, not text)")
+    return bool(value)
 
 
 def at_least(parameter: str, value: Any, low: float, fix: str) -> float:

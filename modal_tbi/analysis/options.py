@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._limits import Limits
-from .._validate import at_least, check_int, fraction, positive
+from .._validate import at_least, boolean, check_int, fraction, positive
 from ..errors import InvalidModelError, bad_value, did_you_mean
 from ..modes.approach import DEFAULT_APPROACH_LENGTH, check_approach_length
 
@@ -158,7 +158,7 @@ class AnalysisOptions:
         if self.method not in TBI_METHODS:
             raise bad_value("method", self.method, f"use one of {', '.join(TBI_METHODS)}")
         for name in ("convective", "sim_wheel_mass", "unilateral_contact", "rail_bending"):
-            _set(self, name, _flag(name, getattr(self, name)))
+            _set(self, name, boolean(name, getattr(self, name)))
         check_steps(self.steps_per_period)
         at_least(
             "ivp_samples_per_period",
@@ -173,7 +173,7 @@ class AnalysisOptions:
         _set(self, "approach_length", check_approach_length(self.approach_length))
         if self.lead_in is not None:
             positive("lead_in", self.lead_in, "m")
-        _set(self, "refine", _flag("refine", self.refine))
+        _set(self, "refine", boolean("refine", self.refine))
         check_refine_threshold(self.refine_threshold)
         if self.step_check is not None:
             if not isinstance(self.step_check, bool | np.bool_):
@@ -282,12 +282,6 @@ def check_refine_threshold(threshold: Any) -> None:
         isinstance(threshold, int | float) and 0 <= threshold <= 1
     ):
         raise bad_value("refine_threshold", threshold, "give a fraction 0 ... 1 (default 0.9)")
-
-
-def _flag(name: str, value: Any) -> bool:
-    if not isinstance(value, bool | np.bool_):
-        raise bad_value(name, value, "use True or False")
-    return bool(value)
 
 
 def _number(value: Any) -> float:

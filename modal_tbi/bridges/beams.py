@@ -28,10 +28,6 @@ from ..errors import InvalidModelError, bad_value
 from ..modes import BeamChain, ModeSet, modes_of_chain
 
 
-def _positive(name: str, value: float, unit: str) -> float:
-    return positive(name, value, unit)
-
-
 def _damping(value: float) -> float:
     return fraction("damping_ratio", value, "0.01 for 1 %", "0.01 means 1 %")
 
@@ -126,10 +122,10 @@ class SimplySupportedBeam(ModalBridge):
     source: str = field(default="", compare=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "span", _positive("span", self.span, "m"))
-        object.__setattr__(self, "EI", _positive("EI", self.EI, "N m^2"))
+        object.__setattr__(self, "span", positive("span", self.span, "m"))
+        object.__setattr__(self, "EI", positive("EI", self.EI, "N m^2"))
         object.__setattr__(
-            self, "mass_per_length", _positive("mass_per_length", self.mass_per_length, "kg/m")
+            self, "mass_per_length", positive("mass_per_length", self.mass_per_length, "kg/m")
         )
         object.__setattr__(self, "damping_ratio", _damping(self.damping_ratio))
 
@@ -191,10 +187,10 @@ class SpringSupportedBeam(ChainBridge):
     source: str = field(default="", compare=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "span", _positive("span", self.span, "m"))
-        object.__setattr__(self, "EI", _positive("EI", self.EI, "N m^2"))
+        object.__setattr__(self, "span", positive("span", self.span, "m"))
+        object.__setattr__(self, "EI", positive("EI", self.EI, "N m^2"))
         object.__setattr__(
-            self, "mass_per_length", _positive("mass_per_length", self.mass_per_length, "kg/m")
+            self, "mass_per_length", positive("mass_per_length", self.mass_per_length, "kg/m")
         )
         object.__setattr__(self, "damping_ratio", _damping(self.damping_ratio))
         for side in ("left", "right"):
@@ -303,7 +299,7 @@ def _cached_modes(
     if fmax is None:
         cutoff = _en_cutoff(bridge, first)
     else:
-        cutoff = _positive("fmax", fmax, "Hz")
+        cutoff = positive("fmax", fmax, "Hz")
         if cutoff < first.f[0]:
             raise bad_value(
                 "fmax",

@@ -20,9 +20,10 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .._validate import positive
 from ..errors import bad_value
 from ..modes import BeamChain
-from .beams import ChainBridge, Support, _damping, _positive
+from .beams import ChainBridge, Support, _damping
 
 PINNED = Support(k_v=math.inf, k_phi=0.0)
 
@@ -33,7 +34,7 @@ def _per_span(name: str, value, n: int, unit: str) -> tuple[float, ...]:
         values = np.repeat(values, n)
     if values.size != n:
         raise bad_value(name, value, f"give one value or one per span ({n} spans) in {unit}")
-    return tuple(_positive(name, float(v), unit) for v in values)
+    return tuple(positive(name, float(v), unit) for v in values)
 
 
 @dataclass(frozen=True)
@@ -75,7 +76,7 @@ class ContinuousBeam(ChainBridge):
         if not spans:
             raise bad_value("spans", self.spans, "give at least one span length in m")
         n = len(spans)
-        object.__setattr__(self, "spans", tuple(_positive("spans", s, "m") for s in spans))
+        object.__setattr__(self, "spans", tuple(positive("spans", s, "m") for s in spans))
         for key, unit in (("EI", "N m^2"), ("mass_per_length", "kg/m")):
             values = _per_span(key, getattr(self, key), n, unit)
             object.__setattr__(self, key, values[0] if len(set(values)) == 1 else values)

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import _json
+from .._validate import positive
 from ..analysis.speeds import parse_range, parse_speeds
 from ..errors import InvalidModelError, MissingDependencyError, bad_value
 from ..units import KMH, KMH_PER_MS
@@ -201,9 +202,7 @@ def _options(a, **fixed):
 
 def _kmh(value: float, flag: str, fix: str) -> float:
     """A positive speed given in km/h at `flag`, in m/s."""
-    if not (value > 0 and math.isfinite(value)):
-        raise bad_value(flag, value, fix)
-    return value * KMH
+    return positive(flag, value, "km/h", fix) * KMH
 
 
 def _cmd_bridges(a) -> int:
@@ -269,12 +268,11 @@ def _cmd_run(a) -> int:
 
     out = _check_out(a.out, a.force, "--out", RUN_FORMATS)
     plot = _check_out(a.plot, a.force, "--plot")
-    if not (a.speed > 0) or not math.isfinite(a.speed):
-        raise bad_value("--speed", a.speed, "give a positive speed in km/h")
+    speed = _kmh(a.speed, "--speed", "give a positive speed in km/h")
     r = simulate(
         _check_source(a.bridge, "bridge"),
         _check_source(a.train, "train"),
-        a.speed * KMH,
+        speed,
         model=a.model,
         options=_options(a, deck_max=a.deck_max),
     )

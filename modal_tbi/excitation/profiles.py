@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validate import check_int, positive
+from .._validate import check_int, finite, positive
 from ..errors import InvalidModelError, PlausibilityWarning, bad_value
 
 FloatArray = NDArray[np.float64]
@@ -55,14 +55,6 @@ __all__ = [
     "german_spectrum",
     "random_profile",
 ]
-
-
-def _finite(parameter: str, value: object, unit: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
-        raise bad_value(parameter, value, f"give a finite number in {unit}")
-    if not math.isfinite(float(value)):
-        raise bad_value(parameter, value, f"give a finite number in {unit}")
-    return float(value)
 
 
 class Profile:
@@ -103,8 +95,8 @@ class Sinusoid(Profile):
     name: str = "sinusoid"
 
     def __post_init__(self) -> None:
-        _finite("amplitude", self.amplitude, "m")
-        _finite("phase", self.phase, "rad")
+        finite("amplitude", self.amplitude, "m")
+        finite("phase", self.phase, "rad")
         positive("wavelength", self.wavelength, "m")
 
     @property
@@ -134,8 +126,8 @@ class CosineDip(Profile):
     name: str = "cosine dip"
 
     def __post_init__(self) -> None:
-        _finite("depth", self.depth, "m")
-        _finite("start", self.start, "m")
+        finite("depth", self.depth, "m")
+        finite("start", self.start, "m")
         positive("length", self.length, "m")
 
     def _s(self, x: ArrayLike) -> tuple[FloatArray, NDArray[np.bool_]]:
@@ -169,8 +161,8 @@ class CosineStep(Profile):
     name: str = "cosine step"
 
     def __post_init__(self) -> None:
-        _finite("height", self.height, "m")
-        _finite("start", self.start, "m")
+        finite("height", self.height, "m")
+        finite("start", self.start, "m")
         positive("length", self.length, "m (a transition length > 0)")
 
     def _parts(self, x: ArrayLike):

@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import stats
 
+from .._validate import boolean
 from ..errors import InvalidModelError, bad_value
 
 FloatArray = NDArray[np.float64]
@@ -247,8 +248,7 @@ def estimate_effects(
         raise bad_value("names", list(names), f"give {X.shape[1]} factor names")
     if not np.all(np.isin(X, (-1.0, 1.0))):
         raise bad_value("design", "levels", "code the levels as -1 (low) and +1 (high)")
-    if not isinstance(log, bool | np.bool_):
-        raise bad_value("log", log, "write true or false (a boolean, not text)")
+    boolean("log", log)
     if log:
         if np.any(Y <= 0):
             raise bad_value("y", float(Y.min()), "a log transform needs positive responses")

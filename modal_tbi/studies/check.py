@@ -38,6 +38,7 @@ from typing import Any
 import numpy as np
 from scipy import optimize
 
+from .._validate import boolean, fraction, positive
 from .._version import __version__
 from ..analysis import load_effects, sweep
 from ..analysis.load_effects import lm71_static
@@ -163,8 +164,7 @@ class CheckOptions:
             if isinstance(value, str | Path | Train | TrainSet):
                 raise bad_value(name, value, f"give a sequence, e.g. [{value!r}]")
             object.__setattr__(self, name, tuple(value))
-        if not isinstance(self.force_dynamic, bool):
-            raise bad_value("force_dynamic", self.force_dynamic, "use True or False")
+        object.__setattr__(self, "force_dynamic", boolean("force_dynamic", self.force_dynamic))
 
 
 _CHECK_FIELDS = tuple(f.name for f in dataclasses.fields(CheckOptions))
@@ -198,13 +198,13 @@ def _check_inputs(design, options, fields) -> tuple[CheckOptions, AnalysisOption
 
 def _kmh(name: str, speed, fix: str) -> float:
     """A positive speed [m/s] as km/h, rounded to 1e-9 km/h (see `_line_speed_kmh`)."""
-    return round(_positive(name, speed, fix) * KMH_PER_MS, 9)
+    return round(positive(name, speed, "m/s", fix) * KMH_PER_MS, 9)
 
 
 def _line_speed_kmh(line_speed) -> float:
     """The line speed [m/s] as km/h for the code rules (rounded to 1e-9 km/h, so that a speed
     given in km/h and converted comes back as given); implausible speeds refused."""
-    v = _positive("line_speed", line_speed, "give the maximum line speed in m/s")
+    v = positive("line_speed", line_speed, "m/s", "give the maximum line speed in m/s")
     if v > MAX_PLAUSIBLE_SPEED:
         raise bad_value(
             "line_speed",
@@ -293,7 +293,7 @@ def check(
     L_phi = (
         ec.determinant_length(spans, continuous=len(spans) > 1)
         if determinant_length_m is None
-        else _positive("determinant_length_m", determinant_length_m, "give L_Phi in m")
+        else positive("determinant_length_m", determinant_length_m, "m", "give L_Phi in m")
     )
     Phi, w_irr = ec.maintenance_factors(L_phi, maintenance)
     required, decision = ec.dynamic_analysis_decision(
@@ -368,7 +368,7 @@ def check(
         Phi=Phi,
         w_irr=w_irr,
         L_phi=L_phi,
-        alpha=_positive("alpha", alpha, "give the classification factor, e.g. 1.0 or 1.33"),
+        alpha=positive("alpha", alpha, "-", "give the classification factor, e.g. 1.0 or 1.33"),
         dz=dz_pct / 100.0,
         refine=bool(refine),
         workers=workers,
@@ -392,24 +392,10 @@ def check(
     )
 
 
-def _percent(fraction: float) -> float:
+def _percent(delta_zeta: float) -> float:
     """A damping fraction as the percentage the rules take (checked like every fraction)."""
-    from .._validate import fraction as check_fraction
-
     # rounded: a percentage typed at the command line comes back as typed
-    return round(
-        100.0 * check_fraction("delta_zeta", fraction, "0.005 for 0.5 %", "0.005 = 0.5 %"), 12
-    )
-
-
-def _positive(name: str, value, fix: str) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        x = float("nan")
-    if isinstance(value, bool) or not (math.isfinite(x) and x > 0):
-        raise bad_value(name, value, fix)
-    return x
+    return round(100.0 * fraction("delta_zeta", delta_zeta, "0.005 for 0.5 %", "0.005 = 0.5 %"), 12)
 
 
 def _structure(br) -> str:
@@ -605,11 +591,8 @@ def _damping(br, bridge_type, dz_given, structure, notes) -> tuple[float, float]
         )
     else:
         zeta = ec.lower_bound_damping_percent(L, bridge_type)
-    if dz_given is not None:
-        dz = float(dz_given)
-        if not (math.isfinite(dz) and 0 <= dz < 50):
-            raise bad_value("delta_zeta", dz_given / 100.0, "give a fraction 0 <= Delta zeta < 0.5")
-        return zeta, dz
+    if dz_given is not None:  # a percentage checked as a fraction by `_percent`
+        return zeta, float(dz_given)
     if structure == "simple":
         return zeta, ec.additional_damping_percent(L)
     notes.append(
@@ -687,9 +670,11 @@ def _speeds(V, step, v_min) -> np.ndarray:
 
 def _variants(br, zeta, mass_factors, stiffness_factors) -> list[tuple[str, Bridge]]:
     out = []
-    fm_all = [_positive("mass_factors", f, "give factors > 0, e.g. 0.9,1.1") for f in mass_factors]
+    fm_all = [
+        positive("mass_factors", f, "-", "give factors > 0, e.g. 0.9,1.1") for f in mass_factors
+    ]
     fs_all = [
-        _positive("stiffness_factors", f, "give factors > 0, e.g. 1.0,1.2")
+        positive("stiffness_factors", f, "-", "give factors > 0, e.g. 1.0,1.2")
         for f in stiffness_factors
     ]
     if not fm_all or not fs_all:

@@ -21,6 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .. import _json
 from .._toml import short_repr
+from .._validate import boolean
 from ..analysis import sweep
 from ..analysis.options import MAX_WORKERS
 from ..bridges import load_bridge
@@ -621,8 +622,7 @@ def screen(
     """
     if response not in RESPONSES:
         raise bad_value("response", response, f"use one of {', '.join(RESPONSES)}")
-    if not isinstance(log, bool | np.bool_):
-        raise bad_value("log", log, "write true or false (a boolean, not text)")
+    boolean("log", log)
     br = load_bridge(bridge)
     factors = [_check_factor(f, i) for i, f in enumerate(factors)]
     if not 1 <= len(factors) <= 12:

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from .._validate import boolean
 from ..codes.en1991_2 import SLEEPER_SHARES, SLEEPER_SPACING_M
 from ..errors import InvalidModelError, bad_value
 from ..units import KN, G
@@ -133,8 +134,7 @@ class VehicleData:
 
     def __post_init__(self) -> None:
         for flag in ("as_moving_forces", "articulated"):
-            if not isinstance(getattr(self, flag), bool):
-                raise bad_value(f"VehicleData.{flag}", getattr(self, flag), "give True or False")
+            object.__setattr__(self, flag, boolean(f"VehicleData.{flag}", getattr(self, flag)))
         for f in fields(self):
             if f.name == "source":
                 if not isinstance(self.source, str):
