@@ -35,7 +35,13 @@ from pathlib import Path
 #: flag renames from tree A (before) to tree B (after); applied to B's command lines
 RENAMED_FLAGS: dict[str, str] = {"--zeta-add": "--delta-zeta"}
 #: JSON key renames from A to B; applied to A's documents before the comparison
-RENAMED_KEYS: dict[str, str] = {"zeta_add_percent": "delta_zeta_percent"}
+RENAMED_KEYS: dict[str, str] = {
+    "zeta_add_percent": "delta_zeta_percent",
+    "zeta_add": "delta_zeta",
+    "phi2": "phi_double_prime",
+    "phi2_weight": "phi_double_prime_weight",
+    "phi2_check": "phi_double_prime_check",
+}
 #: keys that are not computed numbers (dropped wherever they occur)
 VOLATILE = {"version", "command", "wall_time_s", "elapsed_s", "seconds"}
 
