@@ -1,5 +1,7 @@
 """The one TOML (and data-file) reader of the package: file errors become one-line
-`DataFileError` messages.
+`DataFileError` messages; and the one set of field getters of the data files (`typed`,
+`number`, `numbers`, `text`, `flag`, `whole`, `unknown_keys`), each bad field one line
+``"{where}: field 'key' = value is not a number: fix"``.
 
 Every way a file can fail to be read gives one line naming the file and the fix: a missing or
 empty path, a folder, a device or pipe, a symbolic-link loop, no permission, a file too large
@@ -10,6 +12,8 @@ the parser (``RecursionError``).
 from __future__ import annotations
 
 import errno
+import math
+import numbers as _numbers
 import os
 import stat
 from os import PathLike
@@ -30,6 +34,14 @@ __all__ = [
     "short_repr",
     "TOMLDecodeError",
     "MAX_TOML_BYTES",
+    "flag",
+    "is_number",
+    "number",
+    "numbers",
+    "text",
+    "typed",
+    "unknown_keys",
+    "whole",
 ]
 
 TOMLDecodeError = tomllib.TOMLDecodeError
@@ -138,3 +150,134 @@ def unknown_keys(keys, allowed, where: str, what: str = "", lead: str = "allowed
                 f"{where}: unknown field {key!r}{what}: {did_you_mean(str(key), allowed)}{lead} "
                 f"{', '.join(allowed)}"
             )
+
+
+#: `default` of a getter when the field must be given
+REQUIRED: Any = object()
+
+_WHAT = {str: "text", bool: "true or false", list: "a list", dict: "a table", float: "a number"}
+
+
+def is_number(value: Any) -> bool:
+    """True for an integer or a float (a numpy one too), not for a boolean or text."""
+    return isinstance(value, _numbers.Real) and not isinstance(value, bool)
+
+
+def _what(types: tuple[type, ...]) -> str:
+    words = [_WHAT.get(t, "a whole number" if float not in types else None) for t in types]
+    return " or ".join(dict.fromkeys(w for w in words if w))
+
+
+def typed(
+    table: Any,
+    key: str,
+    where: str,
+    types: type | tuple[type, ...],
+    fix: str,
+    default: Any = REQUIRED,
+    missing: str = "add it",
+) -> Any:
+    """``table[key]`` if it has one of `types` (a boolean is not a number), `default` when the
+    field is absent; else a one-line `DataFileError`: ``"{where}: field 'key' is missing:
+    {missing}"`` or ``"{where}: field 'key' = value is not text: {fix}"``."""
+    if key not in table:
+        if default is REQUIRED:
+            raise DataFileError(f"{where}: field {key!r} is missing: {missing}")
+        return default
+    value = table[key]
+    types = types if isinstance(types, tuple) else (types,)
+    if not isinstance(value, types) or (isinstance(value, bool) and bool not in types):
+        raise DataFileError(
+            f"{where}: field {key!r} = {short_repr(value)} is not {_what(types)}: {fix}"
+        )
+    return value
+
+
+def number(
+    table: Any,
+    key: str,
+    where: str,
+    default: Any = REQUIRED,
+    *,
+    finite: bool = False,
+    positive: bool = False,
+    fix: str = "give a number",
+    missing: str = "add it",
+) -> float:
+    """A number field as a float (`default` when absent).  NaN is refused; infinities too when
+    `finite` or `positive` (> 0) is asked."""
+    if key not in table and default is not REQUIRED:
+        return default
+    v = float(typed(table, key, where, (int, float), fix, REQUIRED, missing))
+    if finite or positive:
+        if not math.isfinite(v) or (positive and v <= 0.0):
+            must = "finite and > 0" if positive else "finite"
+            raise DataFileError(f"{where}: field {key!r} = {v!r} must be {must}")
+    elif math.isnan(v):
+        raise DataFileError(f"{where}: field {key!r} is NaN: {fix}")
+    return v
+
+
+def numbers(
+    table: Any,
+    key: str,
+    where: str,
+    unit: str,
+    *,
+    empty: bool = True,
+    missing: str | None = None,
+) -> list[float]:
+    """A list of finite numbers in `unit` (an empty list only when `empty`)."""
+    form = f"write {key} = [...] in {unit}"
+    value = typed(
+        table, key, where, list, form, REQUIRED, missing or f"add {key} = [...] in {unit}"
+    )
+    if not value and not empty:
+        raise DataFileError(f"{where}: field {key!r} is empty: give at least one number in {unit}")
+    for i, v in enumerate(value):
+        if not is_number(v):
+            raise DataFileError(
+                f"{where}: field {key!r} entry {i} = {short_repr(v)} is not a number: "
+                f"write it in {unit}"
+            )
+        if not math.isfinite(v):
+            raise DataFileError(f"{where}: field {key!r} entry {i} = {v!r} is not finite")
+    return [float(v) for v in value]
+
+
+def text(
+    table: Any,
+    key: str,
+    where: str,
+    default: Any = REQUIRED,
+    *,
+    fix: str = "write it in quotes",
+    missing: str = "add it",
+    blank: bool = True,
+) -> str:
+    """A text field (`default` when absent); a blank text only when `blank`."""
+    value = typed(table, key, where, str, fix, default, missing)
+    if not blank and isinstance(value, str) and not value.strip():
+        raise DataFileError(f"{where}: field {key!r} = {value!r} is empty: {fix}")
+    return value
+
+
+def flag(table: Any, key: str, where: str, default: Any = REQUIRED) -> bool:
+    """A true/false field (`default` when absent)."""
+    return typed(table, key, where, bool, "write true or false (no quotes)", default)
+
+
+def whole(
+    table: Any, key: str, where: str, default: Any = REQUIRED, *, low: int = 0, fix: str = "fix it"
+) -> int:
+    """A whole-number field >= `low` (`default` when absent)."""
+    if key not in table:
+        if default is REQUIRED:
+            raise DataFileError(f"{where}: field {key!r} is missing: add it")
+        return default
+    value = table[key]
+    if isinstance(value, bool) or not isinstance(value, int) or value < low:
+        raise DataFileError(
+            f"{where}: field {key!r} = {short_repr(value)} is not a whole number >= {low}: {fix}"
+        )
+    return value

@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .._toml import read_toml, short_repr
-from ..errors import DataFileError, InvalidModelError, bad_value, did_you_mean, unknown_name
+from .._toml import REQUIRED, number, numbers, read_toml, short_repr, text, unknown_keys
+from ..errors import DataFileError, InvalidModelError, bad_value, unknown_name
 from .beams import SimplySupportedBeam, SpringSupportedBeam, Support
 from .continuous import ContinuousBeam
 from .series import SpanSeries
@@ -38,19 +38,9 @@ _SUPPORT_KEYS = {"k_v_N_per_m", "k_phi_Nm_per_rad", "mass_kg", "mass_length_m"}
 _COUPLING_KEYS = ("coupling_k_v_N_per_m", "coupling_k_phi_Nm_per_rad")
 
 
-def _toml_number(table: dict, key: str, where: str, default: float | None = None) -> float:
-    if key not in table:
-        if default is not None:
-            return default
-        raise DataFileError(f"{where}: field {key!r} is missing: add it (SI units, see README)")
-    v = table[key]
-    if isinstance(v, bool) or not isinstance(v, int | float):
-        raise DataFileError(
-            f"{where}: field {key!r} = {short_repr(v)} is not a number: give a number"
-        )
-    if isinstance(v, float) and math.isnan(v):
-        raise DataFileError(f"{where}: field {key!r} is NaN: give a number")
-    return float(v)
+def _toml_number(table: dict, key: str, where: str, default: float = REQUIRED) -> float:
+    """A number of a bridge file (NaN refused, infinity allowed: a rigid support)."""
+    return number(table, key, where, default, missing="add it (SI units, see README)")
 
 
 def bridge_from_dict(data: dict, where: str = "bridge") -> Bridge:
@@ -58,12 +48,7 @@ def bridge_from_dict(data: dict, where: str = "bridge") -> Bridge:
     if data.get("type") == "modal-table":
         return modal_table_from_dict(data, where)
     allowed = sorted(_TOP_KEYS | {"left", "right", "spans_m", "supports", "decks", *_COUPLING_KEYS})
-    unknown = sorted(set(data) - set(allowed), key=str)
-    if unknown:
-        raise DataFileError(
-            f"{where}: unknown field(s) {[short_repr(k, 40) for k in unknown][:5]}: "
-            f"{did_you_mean(str(unknown[0]), allowed)}allowed are {allowed}"
-        )
+    unknown_keys(data, allowed, where)
     kind = data.get("type")
     if kind not in ("simply-supported", "spring-supported", "continuous", "series"):
         raise DataFileError(
@@ -71,10 +56,7 @@ def bridge_from_dict(data: dict, where: str = "bridge") -> Bridge:
             '"spring-supported", "continuous", "series" or "modal-table"'
         )
     for key in ("name", "source"):
-        if key in data and not isinstance(data[key], str):
-            raise DataFileError(
-                f"{where}: field {key!r} = {short_repr(data[key])} is not text: write it in quotes"
-            )
+        text(data, key, where, "")
     name = str(data.get("name", Path(where).stem))
     if kind == "series":
         return _series(data, where, name)
@@ -109,13 +91,7 @@ def bridge_from_dict(data: dict, where: str = "bridge") -> Bridge:
                 raise DataFileError(
                     f"{where}: table [{side}] is missing: add k_v_N_per_m, k_phi_Nm_per_rad, mass_kg"
                 )
-            bad = sorted(set(t) - _SUPPORT_KEYS, key=str)
-            if bad:
-                raise DataFileError(
-                    f"{where}: [{side}] unknown field(s) {[short_repr(k, 40) for k in bad][:5]}: "
-                    f"{did_you_mean(str(bad[0]), sorted(_SUPPORT_KEYS))}allowed "
-                    f"{sorted(_SUPPORT_KEYS)}"
-                )
+            unknown_keys(t, sorted(_SUPPORT_KEYS), f"{where} [{side}]")
             sides[side] = Support(
                 k_v=_toml_number(t, "k_v_N_per_m", f"{where} [{side}]", math.inf),
                 k_phi=_toml_number(t, "k_phi_Nm_per_rad", f"{where} [{side}]", math.inf),
@@ -129,11 +105,10 @@ def bridge_from_dict(data: dict, where: str = "bridge") -> Bridge:
         raise DataFileError(f"{where}: {exc}") from None
 
 
-def _numbers(data: dict, key: str, where: str) -> float | list[float]:
-    """A number or a list of numbers (one per span)."""
-    v = data.get(key)
-    if isinstance(v, list):
-        return [_toml_number({key: x}, key, where) for x in v]
+def _numbers(data: dict, key: str, where: str, unit: str) -> float | list[float]:
+    """A number or a list of numbers (one per span) in `unit`."""
+    if isinstance(data.get(key), list):
+        return numbers(data, key, where, unit)
     return _toml_number(data, key, where)
 
 
@@ -166,14 +141,16 @@ def _continuous(data: dict, where: str, name: str, zeta: float) -> ContinuousBea
         )
     try:
         return ContinuousBeam(
-            spans=tuple(_numbers(data, "spans_m", where)),
-            EI=_numbers(data, "EI_Nm2", where),
-            mass_per_length=_numbers(data, "mass_kg_per_m", where),
+            spans=tuple(_numbers(data, "spans_m", where, "m")),
+            EI=_numbers(data, "EI_Nm2", where, "N m^2"),
+            mass_per_length=_numbers(data, "mass_kg_per_m", where, "kg/m"),
             damping_ratio=zeta,
             supports=tuple(supports),
             name=name,
             source=str(data.get("source", "")),
         )
+    except DataFileError:
+        raise
     except InvalidModelError as exc:
         raise DataFileError(f"{where}: {exc}") from None
 

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._toml import read_bytes, read_text, short_repr
+from .._toml import flag, read_bytes, read_text, short_repr, typed, unknown_keys
 from .._validate import fraction
 from ..errors import DataFileError, InvalidModelError, bad_value
 from ..modes import ModeSet
@@ -440,56 +440,56 @@ def _read_npz(path: Path):
     return arrays["x"], arrays["phi"], arrays.get("dphi")
 
 
-def _field(data: dict, key: str, where: str, kinds, default=None, required=False):
-    if key not in data:
-        if required:
-            raise DataFileError(f"{where}: field {key!r} is missing: add it (see README)")
-        return default
-    v = data[key]
-    kinds = kinds if isinstance(kinds, tuple) else (kinds,)
-    if not isinstance(v, kinds) or (isinstance(v, bool) and bool not in kinds):
-        want = " or ".join({str: "text", bool: "true/false", list: "a list", int: "a number",
-                            float: "a number"}[k] for k in kinds)  # fmt: skip
-        raise DataFileError(f"{where}: field {key!r} = {short_repr(v)}: give {want}")
-    return v
-
-
 def modal_table_from_dict(data: dict, where: str) -> ModalTable:
     """type = "modal-table": the header keys of `TABLE_KEYS`; the table file is relative to
     the TOML file; lengths (x, supports, breakpoints) in `length_unit`."""
-    unknown = sorted(set(data) - TABLE_KEYS)
-    if unknown:
-        raise DataFileError(
-            f"{where}: unknown field(s) {unknown[:5]}: allowed {sorted(TABLE_KEYS)}"
-        )
-    unit = _field(data, "length_unit", where, str, required=True)
+    unknown_keys(data, sorted(TABLE_KEYS), where)
+    need = "add it (see README)"
+    unit = typed(data, "length_unit", where, str, 'give "m" or "mm"', missing=need)
     if unit not in _LENGTH_UNITS:
         raise DataFileError(f'{where}: length_unit = {unit!r}: give "m" or "mm"')
     scale = _LENGTH_UNITS[unit]
-    file = Path(where).parent / _field(data, "modes_file", where, str, required=True)
+    file = Path(where).parent / typed(
+        data, "modes_file", where, str, "give the .csv or .npz table file", missing=need
+    )
     x, phi, dphi = _read_npz(file) if file.suffix.lower() == ".npz" else _read_csv(file)
     nums = (int, float, list)
-    zeta = _field(data, "damping_percent", where, nums, required=True)
+    per_segment = "give one value or one per segment (SI units)"
+    length = f"give positions in {unit}"
+    zeta = typed(
+        data, "damping_percent", where, nums, "give one value or one per mode [%]", missing=need
+    )
     try:
         return ModalTable(
             x=np.asarray(x, dtype=float) * scale,
             phi=phi,
-            frequencies=_field(data, "frequencies_hz", where, list, required=True),
-            modal_mass=_field(data, "modal_mass_kg", where, list),
+            frequencies=typed(
+                data, "frequencies_hz", where, list, "give one per mode [Hz]", missing=need
+            ),
+            modal_mass=typed(data, "modal_mass_kg", where, list, "give one per mode [kg]", None),
             damping_ratio=float(np.ravel(zeta)[0]) / 100.0,
             damping_per_mode=np.asarray(zeta, dtype=float) / 100.0
             if isinstance(zeta, list)
             else None,
             supports=tuple(
-                np.asarray(_field(data, "supports_m", where, list, required=True)) * scale
+                np.asarray(typed(data, "supports_m", where, list, length, missing=need)) * scale
             ),
-            breakpoints=tuple(np.asarray(_field(data, "breakpoints_m", where, list, [])) * scale),
+            breakpoints=tuple(
+                np.asarray(typed(data, "breakpoints_m", where, list, length, [])) * scale
+            ),
             dphi=None if dphi is None else np.asarray(dphi, dtype=float) / scale,
-            EI=_field(data, "EI_Nm2", where, nums),
-            mass_per_length=_field(data, "mass_kg_per_m", where, nums),
-            mass_normalised=_field(data, "mass_normalised", where, bool, False),
-            fit_tolerance=_field(data, "fit_tolerance", where, (int, float), FIT_TOLERANCE),
-            check_orthogonality=_field(data, "check_orthogonality", where, bool, True),
+            EI=typed(data, "EI_Nm2", where, nums, per_segment, None),
+            mass_per_length=typed(data, "mass_kg_per_m", where, nums, per_segment, None),
+            mass_normalised=flag(data, "mass_normalised", where, False),
+            fit_tolerance=typed(
+                data,
+                "fit_tolerance",
+                where,
+                (int, float),
+                "give a fraction, e.g. 0.005",
+                FIT_TOLERANCE,
+            ),
+            check_orthogonality=flag(data, "check_orthogonality", where, True),
             name=str(data.get("name", Path(where).stem)),
             source=str(data.get("source", "")),
         )

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from .._toml import read_text, read_toml, short_repr, unknown_keys
+from .._toml import number, numbers, read_text, read_toml, short_repr, unknown_keys, whole
 from ..errors import DataFileError, InvalidModelError, did_you_mean
 from .profiles import (
     CosineDip,
@@ -55,13 +55,6 @@ def _check_keys(data: dict[str, Any], kind: str, p: Path) -> None:
             raise DataFileError(f"{p}: field {key!r} is missing for type {kind!r}: add it")
 
 
-def _number(data: dict[str, Any], key: str, p: Path, default: float = 0.0) -> float:
-    value = data.get(key, default)
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise DataFileError(f"{p}: field {key!r} = {short_repr(value)} is not a number: fix it")
-    return float(value)
-
-
 def spectrum_function(name: str):
     """The one-sided density S(Omega) of a spectrum named in `SPECTRA`."""
     if name not in SPECTRA:
@@ -85,38 +78,27 @@ def _build(data: dict[str, Any], kind: str, p: Path) -> Profile:
     name = str(data.get("name", p.stem))
     if kind == "sinusoid":
         return Sinusoid(
-            _number(data, "amplitude_m", p),
-            _number(data, "wavelength_m", p),
-            _number(data, "phase_rad", p),
+            number(data, "amplitude_m", str(p), 0.0),
+            number(data, "wavelength_m", str(p), 0.0),
+            number(data, "phase_rad", str(p), 0.0),
             name=name,
         )
     if kind in ("dip", "step"):
         cls, first = (CosineDip, "depth_m") if kind == "dip" else (CosineStep, "height_m")
         return cls(
-            _number(data, first, p),
-            _number(data, "length_m", p),
-            _number(data, "start_m", p),
+            number(data, first, str(p), 0.0),
+            number(data, "length_m", str(p), 0.0),
+            number(data, "start_m", str(p), 0.0),
             name=name,
         )
     if kind == "random":
-        band = data.get("wavelengths_m", [1.0, 80.0])
-        if (
-            not isinstance(band, list)
-            or len(band) != 2
-            or any(isinstance(b, bool) or not isinstance(b, (int, float)) for b in band)
-        ):
+        band = numbers(data, "wavelengths_m", str(p), "m") if "wavelengths_m" in data else [1, 80]
+        if len(band) != 2:
             raise DataFileError(
                 f"{p}: field 'wavelengths_m' = {short_repr(band)}: give [shortest, longest] in m"
             )
-        n = data.get("n_waves", 2000)
-        seed = data.get("seed")
-        for key, value in (("n_waves", n), ("seed", seed)):
-            if value is not None and (
-                isinstance(value, bool) or not isinstance(value, int) or value < 0
-            ):
-                raise DataFileError(
-                    f"{p}: field {key!r} = {short_repr(value)} is not a whole number >= 0: fix it"
-                )
+        n = whole(data, "n_waves", str(p), 2000)
+        seed = whole(data, "seed", str(p), None)
         S = _spectrum(data["spectrum"], p)
         return random_profile(S, (float(band[0]), float(band[1])), n, seed, name=name)
     return profile_from_csv(p.parent / str(data["file"]))

@@ -9,15 +9,14 @@ from __future__ import annotations
 
 import os
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .._toml import read_toml, short_repr, unknown_keys
+from .._toml import numbers, read_toml, short_repr, text, typed, unknown_keys
 from ..analysis.options import MAX_WORKERS
 from ..analysis.speeds import parse_speeds
 from ..bridges import catalogue_bridges
@@ -47,10 +46,6 @@ class Factor:
     low: object = None
     high: object = None
     relative: float | None = None
-
-
-def _is_number(value: object) -> bool:
-    return not isinstance(value, bool) and isinstance(value, int | float | np.integer | np.floating)
 
 
 def _model_name(value: object, where: str) -> str:
@@ -100,21 +95,6 @@ class Design:
     warnings: tuple[str, ...]
 
 
-def _unknown_keys(keys, allowed: Sequence[str], where: str) -> None:
-    unknown_keys(keys, allowed, where)
-
-
-def _typed(data: Mapping, key: str, types: tuple, where: str, fix: str, default: Any = None):
-    """``data[key]`` if it has one of `types` (booleans are not numbers), else the default."""
-    if key not in data:
-        return default
-    value = data[key]
-    ok = isinstance(value, types) and not (isinstance(value, bool) and bool not in types)
-    if not ok:
-        raise DataFileError(f"{where}: field {key!r} = {short_repr(value)} is invalid: {fix}")
-    return value
-
-
 def _inside(path: Path, folder: Path) -> bool:
     try:
         path.resolve().relative_to(folder.resolve())
@@ -154,20 +134,18 @@ def _factor_from_table(t: object, i: int, folder: Path, where: str, notes: list[
         raise DataFileError(
             f"{fw}: is not a table: write [[factor]] with name = ..., parameter = ..."
         )
-    _unknown_keys(t, FACTOR_KEYS, fw)
+    unknown_keys(t, FACTOR_KEYS, fw)
     for key in ("name", "parameter"):
-        if key not in t:
-            raise DataFileError(f"{fw}: field {key!r} is missing: add it (see README)")
-        if not isinstance(t[key], str) or not t[key].strip():
-            raise DataFileError(
-                f"{fw}: field {key!r} = {short_repr(t[key])} is not text: write it in quotes"
-            )
+        text(t, key, fw, missing="add it (see README)", blank=False)
     for key in ("low", "high", "relative"):
-        if key in t and not (isinstance(t[key], str) or _is_number(t[key])):
-            raise DataFileError(
-                f"{fw}: field {key!r} = {short_repr(t[key])} is invalid: give a number "
-                "(or a name for a model/train factor)"
-            )
+        typed(
+            t,
+            key,
+            fw,
+            (str, int, float),
+            "give a number (or a name for a model/train factor)",
+            None,
+        )
     low, high = t.get("low"), t.get("high")
     if t["parameter"] == "train":
         low = _resolve(low, "train", folder, fw, notes) if isinstance(low, str) else low
@@ -178,44 +156,37 @@ def _factor_from_table(t: object, i: int, folder: Path, where: str, notes: list[
 def _design_speeds(data: Mapping, where: str) -> FloatArray:
     """The ``speeds_kmh`` of a design file (text or a list of numbers) -> speeds [m/s]."""
     default_band = "{:g}:{:g}:1".format(*SPEED_BAND_KMH)
-    speeds = _typed(
-        data, "speeds_kmh", (str, list), where, 'write e.g. "150:350:1" or [150, 200]', default_band
+    speeds = typed(
+        data, "speeds_kmh", where, (str, list), 'write e.g. "150:350:1" or [150, 200]', default_band
     )
     if isinstance(speeds, list):
-        for i, x in enumerate(speeds):
-            if not _is_number(x):
-                raise DataFileError(
-                    f"{where}: field 'speeds_kmh' entry {i} = {short_repr(x)} is not a number: "
-                    "give speeds in km/h"
-                )
-        speeds = ",".join(repr(float(x)) for x in speeds)
+        speeds = ",".join(repr(x) for x in numbers(data, "speeds_kmh", where, "km/h"))
     try:
-        v = parse_speeds(speeds)
+        return parse_speeds(speeds)
     except InvalidModelError as exc:
         raise DataFileError(f"{where}: field 'speeds_kmh': {exc}") from None
-    if not np.all(np.isfinite(v)):
-        raise DataFileError(f"{where}: field 'speeds_kmh' = {speeds!r}: give finite speeds in km/h")
-    return v
 
 
 def _design_options(data: Mapping, where: str) -> tuple:
     """(response, model, generators, log, workers) of a design file, typed and checked."""
-    response = _typed(
-        data, "response", (str,), where, f"use one of {', '.join(RESPONSES)}", "acceleration"
+    response = typed(
+        data, "response", where, (str,), f"use one of {', '.join(RESPONSES)}", "acceleration"
     )
     if response not in RESPONSES:
         did = did_you_mean(response, list(RESPONSES))
         raise DataFileError(
             f"{where}: field 'response' = {response!r}: {did}use one of {', '.join(RESPONSES)}"
         )
-    model = _typed(data, "model", (str,), where, f"use one of {', '.join(MODELS)}", "MF")
+    model = typed(data, "model", where, (str,), f"use one of {', '.join(MODELS)}", "MF")
     try:
         model = _model_name(model, "model")
     except InvalidModelError as exc:
         raise DataFileError(f"{where}: field {exc}") from None
-    generators = _typed(data, "generators", (str, dict), where, 'write e.g. generators = "D=ABC"')
-    log = _typed(data, "log", (bool,), where, "write true or false (without quotes)", False)
-    workers = _typed(data, "workers", (int,), where, "give a whole number of processes >= 1")
+    generators = typed(
+        data, "generators", where, (str, dict), 'write e.g. generators = "D=ABC"', None
+    )
+    log = typed(data, "log", where, (bool,), "write true or false (without quotes)", False)
+    workers = typed(data, "workers", where, (int,), "give a whole number of processes >= 1", None)
     if workers is not None and not 1 <= workers <= MAX_WORKERS:
         raise DataFileError(
             f"{where}: field 'workers' = {workers!r} is invalid: give a whole number of "
@@ -236,14 +207,16 @@ def load_design(path, *, scheduler: str | None = None) -> Design:
     p = Path(path)
     where = str(p)
     folder = p.parent
-    _unknown_keys(data, DESIGN_KEYS, where)
+    unknown_keys(data, DESIGN_KEYS, where)
     for key in ("bridge", "train", "factor"):
         if key not in data:
             raise DataFileError(f"{where}: field {key!r} is missing: add it (see README)")
     notes: list[str] = []
-    text = "write it in quotes"
-    bridge = _typed(data, "bridge", (str,), where, "give a catalogue name or a bridge TOML path")
-    train = _typed(data, "train", (str,), where, "give a catalogue name or a train file path")
+    quoted = "write it in quotes"
+    bridge = typed(
+        data, "bridge", where, (str,), "give a catalogue name or a bridge TOML path", None
+    )
+    train = typed(data, "train", where, (str,), "give a catalogue name or a train file path", None)
     for key, value in (("bridge", bridge), ("train", train)):
         if not value.strip():
             raise DataFileError(f"{where}: field {key!r} is empty: give a name or a file path")
@@ -251,7 +224,7 @@ def load_design(path, *, scheduler: str | None = None) -> Design:
     train = _resolve(train, "train", folder, where, notes)
     v = _design_speeds(data, where)
     response, model, generators, log, workers = _design_options(data, where)
-    in_file = _typed(data, "scheduler", (str,), where, text)
+    in_file = typed(data, "scheduler", where, (str,), quoted, None)
     if in_file is not None and scheduler is None:
         plain = re.compile(r"[\w.:/@\[\]+-]+")
         cmd_file = where if plain.fullmatch(where) else "DESIGN.toml"

@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .. import _json
-from .._toml import short_repr
+from .._toml import is_number, short_repr
 from .._validate import boolean
 from ..analysis import sweep
 from ..analysis.options import MAX_WORKERS
@@ -46,7 +46,7 @@ from ..trains import TrainSet, Vehicle, load_train
 from ..units import KMH_PER_MS
 from .design_file import DESIGN_KEYS as DESIGN_KEYS  # re-exported: the design file's keys
 from .design_file import FACTOR_KEYS as FACTOR_KEYS
-from .design_file import RESPONSES, Design, Factor, _is_number, _model_name, load_design
+from .design_file import RESPONSES, Design, Factor, _model_name, load_design
 from .runner import run_tasks
 
 FloatArray = NDArray[np.float64]
@@ -414,7 +414,7 @@ def _levels(f: Factor, br) -> tuple[object, object]:
                 f"factor {f.name}", "levels", "give either low and high, or relative, not both"
             )
         r = f.relative
-        if not _is_number(r) or not math.isfinite(r) or not 0 < r < 1:
+        if not is_number(r) or not math.isfinite(r) or not 0 < r < 1:
             raise bad_value(
                 f"factor {f.name} relative", r, "give a fraction 0 < relative < 1, e.g. 0.2"
             )
@@ -439,7 +439,7 @@ def _levels(f: Factor, br) -> tuple[object, object]:
         if f.low is None or f.high is None:
             raise bad_value(f"factor {f.name}", "levels", "give low and high, or relative")
         for lv in (f.low, f.high):
-            if not _is_number(lv) or not math.isfinite(lv):
+            if not is_number(lv) or not math.isfinite(lv):
                 raise bad_value(f"factor {f.name} level", lv, "give the levels as finite numbers")
         low, high = float(f.low), float(f.high)
     _check_level_pair(f, low, high)

@@ -23,7 +23,16 @@ from typing import Any
 
 import numpy as np
 
-from .._toml import read_text, read_toml, short_repr, unknown_keys
+from .._toml import (
+    flag,
+    number,
+    numbers,
+    read_text,
+    read_toml,
+    text,
+    unknown_keys,
+    whole,
+)
 from ..errors import DataFileError, InvalidModelError, bad_value, did_you_mean
 from ..units import KN
 from .model import _POSITION_TOL, DATA_DIR, TRAIN_CATEGORIES, Train, VehicleData, build_train
@@ -39,33 +48,14 @@ def catalogue_file(filename: str) -> dict[str, Any]:
     return read_toml(DATA_DIR / filename)
 
 
-def _is_number(value: Any) -> bool:
-    """True for a TOML integer or float (not a boolean, not a string)."""
-    return not isinstance(value, bool) and isinstance(value, (int, float))
-
-
 def num(table: Mapping[str, Any], key: str, where: str, positive: bool = True) -> float:
-    """A number from a catalogue table, or `DataFileError`."""
-    if key not in table:
-        raise DataFileError(f"{where}: field {key!r} is missing: add it")
-    value = table[key]
-    if not _is_number(value):
-        raise DataFileError(f"{where}: field {key!r} = {value!r} is not a number: fix it")
-    value = float(value)
-    if not math.isfinite(value) or (positive and value <= 0.0):
-        raise DataFileError(f"{where}: field {key!r} = {value!r} must be finite and > 0")
-    return value
+    """A finite number (> 0 unless not `positive`) of a catalogue table (`_toml.number`)."""
+    return number(table, key, where, finite=True, positive=positive)
 
 
 def num_list(table: Mapping[str, Any], key: str, where: str) -> np.ndarray:
-    """A list of finite numbers from a catalogue table, or `DataFileError`."""
-    value = table.get(key)
-    if not isinstance(value, list) or not value:
-        raise DataFileError(f"{where}: field {key!r} must be a non-empty list of numbers")
-    for i, v in enumerate(value):
-        if not _is_number(v) or not math.isfinite(v):
-            raise DataFileError(f"{where}: field {key!r} entry {i} = {v!r} is not a number")
-    return np.array(value, dtype=float)
+    """A non-empty list of finite lengths [m] of a catalogue table (`_toml.numbers`)."""
+    return np.array(numbers(table, key, where, "m", empty=False), dtype=float)
 
 
 # TOML key -> (VehicleData field, factor to SI)
@@ -91,21 +81,12 @@ _VEHICLE_KEYS: dict[str, tuple[str, float]] = {
 def vehicle_data(table: dict[str, Any], where: str) -> VehicleData:
     """Build `VehicleData` from a catalogue table with unit-suffixed keys."""
     kwargs: dict[str, Any] = {}
-    for key, value in table.items():
+    for key in table:
         if key == "source":
-            if not isinstance(value, str):
-                raise DataFileError(
-                    f"{where}: field 'source' = {short_repr(value)} is not text: write it in quotes"
-                )
-            kwargs["source"] = value
+            kwargs["source"] = text(table, key, where)
             continue
         if key in ("as_moving_forces", "articulated"):
-            if not isinstance(value, bool):
-                raise DataFileError(
-                    f"{where}: field {key!r} = {short_repr(value)} is not true or false: "
-                    "write true or false (no quotes)"
-                )
-            kwargs[key] = value
+            kwargs[key] = flag(table, key, where)
             continue
         if key not in _VEHICLE_KEYS:
             did = did_you_mean(
@@ -159,12 +140,8 @@ class CatalogueEntry:
 
 
 def _text(table: Mapping[str, Any], key: str, where: str, fix: str) -> str:
-    value = table.get(key)
-    if value is None:
-        raise DataFileError(f"{where}: field {key!r} is missing: {fix}")
-    if not isinstance(value, str) or not value.strip():
-        raise DataFileError(f"{where}: field {key!r} = {value!r} is not text: {fix}")
-    return value
+    """A catalogue table's text that must be given and not blank (`_toml.text`)."""
+    return text(table, key, where, fix=fix, missing=fix, blank=False)
 
 
 def _check_description(text: str, where: str) -> None:
@@ -234,12 +211,13 @@ def catalogue_entries(filename: str) -> tuple[CatalogueEntry, ...]:
     tables = data.get("catalogue", [])
     if not isinstance(tables, list) or not all(isinstance(t, dict) for t in tables):
         raise DataFileError(f"{where}: 'catalogue' must be an array of tables: write [[catalogue]]")
-    order = data.get("catalogue_order", math.inf)
-    if not _is_number(order) or math.isnan(order):
-        raise DataFileError(
-            f"{where}: field 'catalogue_order' = {order!r} is not a number: "
-            "give the listing position of this file's entries, e.g. catalogue_order = 5"
-        )
+    order = number(
+        data,
+        "catalogue_order",
+        where,
+        math.inf,
+        fix="give the listing position of this file's entries, e.g. catalogue_order = 5",
+    )
     entries = []
     for i, table in enumerate(tables):
         t_where = f"{where} [[catalogue]] {i + 1}"
@@ -339,28 +317,6 @@ def _user_train(
     )
 
 
-def _toml_numbers(data: dict[str, Any], key: str, path: Path, unit: str) -> list[float]:
-    if key not in data:
-        raise DataFileError(
-            f"{path}: field {key!r} is missing: add {key} = [...] (one value per axle, in {unit})"
-        )
-    value = data[key]
-    if not isinstance(value, list):
-        raise DataFileError(
-            f"{path}: field {key!r} = {short_repr(value)} is not a list: write {key} = [...] in {unit}"
-        )
-    out = []
-    for i, v in enumerate(value):
-        if not _is_number(v):
-            raise DataFileError(
-                f"{path}: field {key!r} entry {i} = {short_repr(v)} is not a number: write it in {unit}"
-            )
-        if not math.isfinite(v):
-            raise DataFileError(f"{path}: field {key!r} entry {i} = {v!r} is not finite")
-        out.append(float(v))
-    return out
-
-
 TRAIN_KEYS = ("name", "source", "notes", "approximate", "axle_positions_m", "axle_loads_kN")
 TRAIN_KEYS += ("vehicle", "category")
 """Top-level keys of a user train TOML file."""
@@ -396,32 +352,21 @@ def train_from_toml(path: str | PathLike[str]) -> Train:
     data = read_toml(path)
     p = Path(path)
     _check_train_keys(data, p)
-    name = data.get("name", p.stem)
-    texts = {}
-    fields_in_file = {
-        "name": name,
-        "source": data.get("source", ""),
-        "notes": data.get("notes", ""),
-        "category": data.get("category", "passenger"),
-    }
-    for key, value in fields_in_file.items():
-        if not isinstance(value, str):
-            raise DataFileError(
-                f"{p}: field {key!r} = {short_repr(value)} is not text: write it in quotes"
-            )
-        texts[key] = value
+    defaults = {"name": p.stem, "source": "", "notes": "", "category": "passenger"}
+    texts = {key: text(data, key, str(p), default) for key, default in defaults.items()}
     if texts["category"] not in TRAIN_CATEGORIES:
         raise DataFileError(
             f"{p}: field 'category' = {texts['category']!r}: use one of "
             f"{', '.join(TRAIN_CATEGORIES)}"
         )
-    approx = data.get("approximate", False)
-    if not isinstance(approx, bool):
-        raise DataFileError(
-            f"{p}: field 'approximate' = {short_repr(approx)}: write true or false (no quotes)"
-        )
-    positions = _toml_numbers(data, "axle_positions_m", p, "m")
-    loads = _toml_numbers(data, "axle_loads_kN", p, "kN")
+    approx = flag(data, "approximate", str(p), False)
+    per_axle = "add {} = [...] (one value per axle, in {})"
+    positions = numbers(
+        data, "axle_positions_m", str(p), "m", missing=per_axle.format("axle_positions_m", "m")
+    )
+    loads = numbers(
+        data, "axle_loads_kN", str(p), "kN", missing=per_axle.format("axle_loads_kN", "kN")
+    )
     _check_axles(
         p, positions, loads, "axle_positions_m", "axle_loads_kN", "field", lambda i: f"entry {i}"
     )
@@ -434,17 +379,9 @@ def train_from_toml(path: str | PathLike[str]) -> Train:
     start = 0
     for i, t in enumerate(tables):
         where = f"{p} [[vehicle]] {i + 1}"
-        t = dict(t)
-        n = t.pop("n_axles", None)
-        vname = t.pop("name", f"vehicle {i + 1}")
-        if not isinstance(vname, str):
-            raise DataFileError(
-                f"{where}: field 'name' = {short_repr(vname)} is not text: write it in quotes"
-            )
-        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-            raise DataFileError(
-                f"{where}: field 'n_axles' = {short_repr(n)}: give the number of axles (>= 1)"
-            )
+        n = whole(t, "n_axles", where, low=1, fix="give the number of axles")
+        vname = text(t, "name", where, f"vehicle {i + 1}")
+        t = {k: v for k, v in t.items() if k not in ("n_axles", "name")}
         if start + n > len(positions):
             raise DataFileError(
                 f"{where}: field 'n_axles': the vehicles have more axles than axle_positions_m "
