@@ -11,6 +11,7 @@ import math
 import numpy as np
 
 from .. import _limits
+from .._numeric import grid, grid_size
 from ..codes.erri_d214 import SPEED_BAND_KMH
 from ..errors import bad_value
 from ..units import KMH, KMH_PER_MS
@@ -35,12 +36,11 @@ _BYTES_PER_VALUE = 24.0
 
 def _range_size(text: str, flag: str, a: float, b: float, st: float, example: str) -> int:
     """Number of values of ``a:b:st`` (inclusive), refused beyond the resource limits."""
-    count = (b - a) / st + 1e-9
-    if not math.isfinite(count):
+    n = grid_size(a, b, st)
+    if not math.isfinite(n):
         raise bad_value(
             flag, text, f"the range has too many values: use a larger STEP, e.g. {example}"
         )
-    n = int(math.floor(count)) + 1
     _limits.check(
         flag,
         text,
@@ -51,6 +51,22 @@ def _range_size(text: str, flag: str, a: float, b: float, st: float, example: st
     return n
 
 
+def _range(text: str, flag: str, parts: list[float], example: str, unit: str = "") -> np.ndarray:
+    """The values of ``START:STOP:STEP`` text already split into numbers, each mistake one
+    line naming `flag`, the text and the fix (`example` of the flag's form)."""
+    if len(parts) != 3:
+        raise bad_value(flag, text, f"write START:STOP:STEP{unit}, e.g. {example}")
+    a, b, st = parts
+    if not all(math.isfinite(p) for p in parts):
+        raise bad_value(flag, text, f"write START:STOP:STEP with finite numbers, e.g. {example}")
+    if not st > 0:
+        raise bad_value(flag, text, f"STEP must be positive, e.g. {example}")
+    if b < a:
+        raise bad_value(flag, text, "the range is empty: STOP must be >= START")
+    _range_size(text, flag, a, b, st, example)
+    return grid(a, b, st)
+
+
 def parse_speeds(text: str) -> np.ndarray:
     """``START:STOP:STEP`` (inclusive) or ``V1,V2,...`` in km/h -> speeds [m/s]."""
     t = text.strip()
@@ -58,18 +74,7 @@ def parse_speeds(text: str) -> np.ndarray:
         parts = [float(p) for p in (t.split(":") if ":" in t else t.split(",")) if p.strip()]
     except ValueError:
         raise bad_value("--speeds", text, "write START:STOP:STEP in km/h, e.g. 150:350:1") from None
-    if ":" in t:
-        if len(parts) != 3:
-            raise bad_value("--speeds", text, "write START:STOP:STEP in km/h, e.g. 150:350:1")
-        a, b, st = parts
-        if not (st > 0) or not all(math.isfinite(p) for p in parts):
-            raise bad_value("--speeds", text, "STEP must be positive, e.g. 150:350:1")
-        if b < a:
-            raise bad_value("--speeds", text, "the range is empty: STOP must be >= START")
-        n = _range_size(text, "--speeds", a, b, st, "150:350:1")
-        v = a + st * np.arange(n)
-    else:
-        v = np.array(parts)
+    v = _range(text, "--speeds", parts, "150:350:1", " in km/h") if ":" in t else np.array(parts)
     if v.size == 0:
         raise bad_value("--speeds", text, "the speed range is empty")
     if np.any(v <= 0):
@@ -85,14 +90,7 @@ def parse_range(text: str, flag: str) -> np.ndarray:
         parts = [float(p) for p in text.split(":")]
     except ValueError:
         raise bad_value(flag, text, "write START:STOP:STEP, e.g. 5:30:1") from None
-    if len(parts) == 1:
-        return np.array(parts)
-    if len(parts) != 3 or not parts[2] > 0 or parts[1] < parts[0]:
-        raise bad_value(flag, text, "write START:STOP:STEP with STEP > 0 and STOP >= START")
-    if not all(math.isfinite(p) for p in parts):
-        raise bad_value(flag, text, "write START:STOP:STEP with finite numbers, e.g. 5:30:1")
-    a, b, st = parts
-    return a + st * np.arange(_range_size(text, flag, a, b, st, "5:30:1"))
+    return np.array(parts) if len(parts) == 1 else _range(text, flag, parts, "5:30:1")
 
 
 def default_band_kmh(trains) -> tuple[float, float]:
@@ -111,8 +109,4 @@ def default_speeds(trains, step_kmh: float = 1.0) -> np.ndarray:
     in m/s."""
     if isinstance(step_kmh, bool) or not isinstance(step_kmh, (int, float)) or not step_kmh > 0:
         raise bad_value("step_kmh", step_kmh, "give a speed step > 0 in km/h, e.g. 1")
-    lo, hi = default_band_kmh(trains)
-    if step_kmh == 1.0:
-        return np.arange(lo, hi + step_kmh, step_kmh) / KMH_PER_MS  # as erri_d214.band_speeds
-    n = int(math.floor((hi - lo) / step_kmh + 1e-9)) + 1  # ends included, never beyond hi
-    return (lo + step_kmh * np.arange(n)) / KMH_PER_MS
+    return grid(*default_band_kmh(trains), step_kmh) / KMH_PER_MS  # as erri_d214.band_speeds

@@ -118,16 +118,7 @@ def _band(text: str | None, trains) -> np.ndarray:
         from ..analysis.speeds import default_band_kmh
 
         text = "{:g}:{:g}:1".format(*default_band_kmh(trains))
-    return _speeds(text)
-
-
-def _speeds(text: str, flag: str = "--speeds") -> np.ndarray:
-    """`parse_speeds` (which bounds the size of a range) plus finiteness: ``nan``, ``inf`` are
-    not speeds."""
-    v = parse_speeds(text)
-    if not np.all(np.isfinite(v)):
-        raise bad_value(flag, text, "speeds must be finite km/h, e.g. 150:350:1")
-    return v
+    return parse_speeds(text)
 
 
 def _profile(text: str | None) -> str | None:
@@ -308,7 +299,7 @@ def _cmd_sweep(a) -> int:
 
     out = _check_out(a.out, a.force, "--out", SWEEP_FORMATS)
     plot = _check_out(a.plot, a.force, "--plot")
-    v = _speeds(a.speeds)
+    v = parse_speeds(a.speeds)
     models = [m.strip() for m in a.models.split(",") if m.strip()]
     r = sweep(
         _check_source(a.bridge, "bridge"),
@@ -670,7 +661,7 @@ def _cmd_monte_carlo(a) -> int:
 
     out = _check_out(a.out, a.force, "--out", (".json", ".npz"))
     plot = _check_out(a.plot, a.force, "--plot")
-    v = _speeds(a.speeds)
+    v = parse_speeds(a.speeds)
     r = monte_carlo(
         _check_source(a.bridge, "bridge"),
         _check_source(a.train, "train"),

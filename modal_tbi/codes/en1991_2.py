@@ -14,6 +14,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from .._numeric import grid
 from ..errors import bad_value
 from ..units import KMH, KMH_PER_MS
 from .en1990_a2 import ACC_LIMIT_BALLASTED, ACC_LIMIT_DIRECT_FASTENED  # noqa: F401 (re-export)
@@ -144,7 +145,9 @@ def max_check_speed(line_speed: float) -> float:
 
 
 def check_speeds(line_speed: float, step: float = KMH, v_min: float = 40.0):
-    """Speeds of an EN 1991-2 check: from `v_min` (40 m/s) to 1.2 x line speed in `step` [m/s].
+    """Speeds of an EN 1991-2 check: from `v_min` (40 m/s) to 1.2 x line speed every `step`,
+    1.2 x line speed included [m/s] (`check_speeds_kmh` on the speeds in km/h, rounded to
+    1e-9 km/h so that a speed given in km/h comes back as given).
 
     Parameters
     ----------
@@ -155,15 +158,30 @@ def check_speeds(line_speed: float, step: float = KMH, v_min: float = 40.0):
     v_min : float
         Lowest speed [m/s] (EN 1991-2: 40 m/s).
     """
-    v_max = max_check_speed(line_speed)
-    if not (step > 0):
-        raise bad_value("step", step, "give a positive speed step in m/s")
-    n = int(np.floor((v_max - v_min) / step + 1e-9)) + 1
-    if n < 1:
+    kmh = []
+    for name, v in (("line_speed", line_speed), ("step", step), ("v_min", v_min)):
+        x = float(v)
+        if not (x > 0 and math.isfinite(x)):
+            raise bad_value(name, v, "give a positive speed in m/s")
+        kmh.append(round(x * KMH_PER_MS, 9))
+    return check_speeds_kmh(*kmh) * KMH
+
+
+def check_speeds_kmh(line_speed_kmh: float, step_kmh: float, v_min_kmh: float):
+    """The check speeds of 6.4.6.2 in km/h: `v_min_kmh` to 1.2 x `line_speed_kmh` every
+    `step_kmh` (all > 0), 1.2 x line speed appended where the steps do not reach it."""
+    v_max = 1.2 * line_speed_kmh
+    if v_max < v_min_kmh:
         raise bad_value(
-            "line_speed", line_speed, f"1.2 x line speed is below v_min = {v_min:g} m/s"
+            "line_speed",
+            f"{line_speed_kmh:g} km/h",
+            f"1.2 x line speed = {v_max:g} km/h is below the lowest check speed {v_min_kmh:g} "
+            "km/h (EN 1991-2 6.4.6.2: 40 m/s): give a lower v_min (--v-min)",
         )
-    return v_min + step * np.arange(n)
+    v = grid(v_min_kmh, v_max, step_kmh)
+    if v[-1] < v_max - 1e-9:
+        v = np.append(v, v_max)
+    return v
 
 
 def _span(span: float) -> float:

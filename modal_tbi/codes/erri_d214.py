@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from .._numeric import grid
 from ..units import KMH_PER_MS
 
 #: the speed band of the ERRI D214 additional-damping calibration [km/h]
@@ -20,5 +21,4 @@ SPEED_BAND_KMH = (150.0, 350.0)
 
 def band_speeds(step_kmh: float = 1.0) -> NDArray[np.float64]:
     """The ERRI band 150–350 km/h at `step_kmh`, both ends included, in m/s."""
-    lo, hi = SPEED_BAND_KMH
-    return np.arange(lo, hi + step_kmh, step_kmh) / KMH_PER_MS
+    return grid(*SPEED_BAND_KMH, step_kmh) / KMH_PER_MS

@@ -354,7 +354,7 @@ def check(
         base["decision"] = tuple(decision)
     names = _load_model_names(load_models, L, structure, decision)
     base["decision"] = tuple(decision)
-    v = _speeds(V, speed_step_kmh, v_min_kmh)
+    v = ec.check_speeds_kmh(V, speed_step_kmh, v_min_kmh) * KMH
     if fit_delta_zeta is not None:
         dz_pct = _fitted_delta_zeta(
             br.with_damping(zeta_pct / 100.0), trains, fit_delta_zeta, v, refine, notes
@@ -649,23 +649,6 @@ def _load_model_names(given, L, structure, decision) -> list[str]:
             raise bad_value("load_models", n, "use HSLM-A and/or HSLM-B (real trains go in trains)")
     decision.append(f"load models given by the user: {', '.join(names)}")
     return names
-
-
-def _speeds(V, step, v_min) -> np.ndarray:
-    """The check speeds [m/s] from `v_min` to 1.2 `V` every `step` (all in km/h here)."""
-    v_max = 1.2 * V
-    if v_max < v_min:
-        raise bad_value(
-            "line_speed",
-            f"{V:g} km/h",
-            f"1.2 x line speed = {v_max:g} km/h is below the lowest check speed {v_min:g} "
-            "km/h (EN 1991-2 6.4.6.2: 40 m/s): give a lower v_min (--v-min)",
-        )
-    n = int(math.floor((v_max - v_min) / step + 1e-9)) + 1
-    v = v_min + step * np.arange(n)
-    if v[-1] < v_max - 1e-9:
-        v = np.append(v, v_max)
-    return v * KMH
 
 
 def _variants(br, zeta, mass_factors, stiffness_factors) -> list[tuple[str, Bridge]]:

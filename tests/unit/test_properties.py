@@ -438,10 +438,10 @@ def test_speed_text(s):
 @SETTINGS
 @given(speed_text)
 def test_speed_text_at_the_command_line(s):
-    from modal_tbi.cli.commands import _speeds
+    from modal_tbi.cli import parse_speeds as command_line_speeds
 
     try:
-        v = _speeds(s)
+        v = command_line_speeds(s)
     except InvalidModelError as exc:
         _one_line_input_error(exc)
     else:

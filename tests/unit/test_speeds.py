@@ -39,7 +39,7 @@ def test_parse_speeds_values(text, kmh):
         ("150:350:1:2", "write START:STOP:STEP in km/h"),
         ("150:350:0", "STEP must be positive"),
         ("150:350:-1", "STEP must be positive"),
-        ("150:inf:1", "STEP must be positive"),
+        ("150:inf:1", "with finite numbers"),
         ("350:150:1", "the range is empty"),
         (",", "the speed range is empty"),
         ("0,100", "speeds must be positive km/h"),
@@ -62,9 +62,10 @@ def test_parse_range_values_and_errors():
     np.testing.assert_array_equal(parse_range("5:5:1", "--spans"), [5.0])  # START == STOP
     for bad, fix in (
         ("a:b:c", "write START:STOP:STEP, e.g. 5:30:1"),
-        ("5:30", "STEP > 0 and STOP >= START"),
-        ("5:30:0", "STEP > 0 and STOP >= START"),
-        ("30:5:1", "STEP > 0 and STOP >= START"),
+        ("5:30", "write START:STOP:STEP, e.g. 5:30:1"),
+        ("5:30:0", "STEP must be positive"),
+        ("30:5:1", "STOP must be >= START"),
+        ("5:inf:1", "with finite numbers"),
     ):
         with pytest.raises(InvalidModelError) as exc:
             parse_range(bad, "--spans")
