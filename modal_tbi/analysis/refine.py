@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from .._numeric import parabola_vertex
 from ..errors import ModalTBIError
 from ..modes import ModeSet
 from ..results import RefinedPeak
@@ -287,7 +288,7 @@ def _propose(b: _Bracket, tol: float, rtol: float) -> FloatArray:
     if max(gl, gr) <= tol:
         b.state = "located"
         return np.empty(0)
-    xv, yv = _vertex(x[j - 1 : j + 2], y[j - 1 : j + 2])
+    xv, yv = parabola_vertex(x[j - 1 : j + 2], y[j - 1 : j + 2])
     gain = yv - y[j]
     if abs(xv - x[j]) <= tol and gain <= rtol * abs(y[j]) and abs(xv - b.prev) <= tol:
         b.state = "located"
@@ -316,22 +317,6 @@ def _insert(b: _Bracket, p: FloatArray, y: FloatArray, pos: FloatArray) -> None:
     x = np.concatenate([b.x, p])
     order = np.argsort(x, kind="stable")
     b.x, b.y, b.pos = x[order], np.concatenate([b.y, y])[order], np.concatenate([b.pos, pos])[order]
-
-
-def _vertex(x: FloatArray, y: FloatArray) -> tuple[float, float]:
-    """Vertex of the parabola through three points (x ascending, y[1] the largest), clipped
-    to [x[0], x[2]]."""
-    d0, d2 = x[1] - x[0], x[2] - x[1]
-    s0, s2 = (y[1] - y[0]) / d0, (y[2] - y[1]) / d2  # slopes of the two chords
-    curv = (s2 - s0) / (d0 + d2)  # half the second derivative
-    if not curv < 0:  # flat or not concave: the best point itself
-        return float(x[1]), float(y[1])
-    # derivative at x[1] of the interpolating parabola: s0 + curv * d0
-    slope = s0 + curv * d0
-    dx = -slope / (2 * curv)
-    xv = float(np.clip(x[1] + dx, x[0], x[2]))
-    dxv = xv - x[1]
-    return xv, float(y[1] + slope * dxv + curv * dxv**2)
 
 
 def _located(brackets: list[_Bracket], cvs: list[Curve], train: str, tol: float):

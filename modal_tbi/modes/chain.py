@@ -42,6 +42,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import linalg, optimize
 
 from .._generated import beam_segment as _seg
+from .._numeric import sampled_maximum
 from ..errors import InvalidModelError, SolverError
 from .modeset import ModeSet
 
@@ -544,20 +545,15 @@ def _normalise(ms: ModeSet) -> ModeSet:
     n_grid = max(2001, int(40 * np.max(ms.beta) * L / np.pi) + 1)
     x = np.unique(np.concatenate([np.linspace(0.0, L, n_grid), ms.nodes]))
     ph = ms.phi(x)
-    idx = np.argmax(np.abs(ph), axis=1)
     rows = np.arange(ms.n_modes)
-    scale = ph[rows, idx]
-    # refine the extremum between grid points by a parabola through the three samples
-    inner = (idx > 0) & (idx < x.size - 1)
-    i0 = np.clip(idx, 1, x.size - 2)
-    y0, y1, y2 = ph[rows, i0 - 1], ph[rows, i0], ph[rows, i0 + 1]
-    den = y0 - 2 * y1 + y2
-    with np.errstate(divide="ignore", invalid="ignore"):
-        shift = np.where(den != 0, 0.5 * (y0 - y2) / den, 0.0)
-    ok = inner & (np.abs(shift) < 1)
+    scale = ph[rows, np.argmax(np.abs(ph), axis=1)]
+    # the extremum between grid points: at the vertex of the parabola through the three
+    # samples (of the shape turned positive there), evaluated exactly
+    idx, _, shift = sampled_maximum(np.sign(scale)[:, None] * ph, axis=1)
+    ok = (idx > 0) & (idx < x.size - 1)
     if np.any(ok):
-        h = np.diff(x)[i0 - 1]
-        xs = np.clip(x[i0] + np.where(ok, shift, 0.0) * h, 0.0, L)
+        h = np.diff(x)[np.clip(idx, 1, x.size - 2) - 1]
+        xs = np.clip(x[idx] + shift * h, 0.0, L)
         peak = ms.phi(xs)[rows, rows]
         scale = np.where(ok & (np.abs(peak) > np.abs(scale)), peak, scale)
     ms2 = replace(ms, coeffs=ms.coeffs / scale[:, None, None])

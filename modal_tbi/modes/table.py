@@ -34,6 +34,7 @@ import scipy.linalg as sla
 from numpy.typing import NDArray
 from scipy.optimize import minimize_scalar
 
+from .._numeric import sampled_maximum
 from ..errors import InvalidModelError
 from .modeset import ModeSet
 
@@ -185,15 +186,9 @@ def _normalise(betas, coeffs, nodes) -> FloatArray:
     scale = np.empty(betas.shape[0])
     for n in range(betas.shape[0]):
         ph = _evaluate(betas[n], coeffs[n], nodes, seg, xi)
-        i = int(np.argmax(np.abs(ph)))
-        scale[n] = ph[i]
-        if 0 < i < x.size - 1:  # parabola through the three samples around the extremum
-            y0, y1, y2 = ph[i - 1], ph[i], ph[i + 1]
-            den = y0 - 2 * y1 + y2
-            if den != 0:
-                peak = y1 - 0.125 * (y0 - y2) ** 2 / den
-                if abs(peak) > abs(scale[n]):
-                    scale[n] = peak
+        sign = np.sign(ph[int(np.argmax(np.abs(ph)))])
+        # the parabola through the three samples around the extremum (turned positive)
+        scale[n] = sign * sampled_maximum(sign * ph)[1]
     return scale
 
 

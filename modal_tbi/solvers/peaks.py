@@ -22,6 +22,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
+from .._numeric import parabolic_peak as parabolic_peak  # re-exported: its home until it moved
 from ..errors import InvalidModelError
 from ..modes import ModeShapes
 from . import _compiled
@@ -730,21 +731,6 @@ def peaks(
         stages = [(first, first.ay[p]), (second, second.ay[p])]
         out[p] = _order_peaks(sol, phi_obs, p, stages, grid, samples_per_period, newton_steps, env)
     return out
-
-
-def parabolic_peak(
-    y0: FloatArray, y1: FloatArray, y2: FloatArray, valid: NDArray[np.bool_]
-) -> tuple[FloatArray, FloatArray]:
-    """Refine sampled maxima ``y1`` by the parabola through ``(y0, y1, y2)`` (equal spacing).
-
-    Returns the refined value (never below ``y1``) and the shift of the vertex in samples
-    (within [-1, 1]; 0 where `valid` is False or the samples are not concave).
-    """
-    den = y0 - 2 * y1 + y2
-    with np.errstate(divide="ignore", invalid="ignore"):
-        sh = np.where(valid & (den < 0), 0.5 * (y0 - y2) / den, 0.0)
-    sh = np.clip(np.nan_to_num(sh), -1, 1)
-    return np.where(valid, np.maximum(y1 - 0.25 * (y0 - y2) * sh, y1), y1), sh
 
 
 def free_vibration_history(

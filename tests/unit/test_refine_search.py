@@ -118,11 +118,14 @@ def test_threshold_selects_the_maxima_refined():
 
 
 def test_vertex_of_three_points():
+    """The refinement's parabola through three unequally spaced speeds (`_numeric`)."""
+    from modal_tbi._numeric import parabola_vertex
+
     x = np.array([1.0, 2.0, 4.0])
     y = -((x - 2.3) ** 2) + 5.0
-    xv, yv = rf._vertex(x, y)
+    xv, yv = parabola_vertex(x, y)
     assert xv == pytest.approx(2.3) and yv == pytest.approx(5.0)
-    flat = rf._vertex(x, np.array([1.0, 1.0, 1.0]))
+    flat = parabola_vertex(x, np.array([1.0, 1.0, 1.0]))
     assert flat == (2.0, 1.0)
 
 

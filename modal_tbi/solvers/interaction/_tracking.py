@@ -1,7 +1,7 @@
 """What the coupled integrators keep while they step: running peaks, contact ratio, histories.
 
-Private to `fixed_step` and `ivp`; the peak refinement itself (parabola, free vibration) is
-`modal_tbi.solvers.peaks`.
+Private to `fixed_step` and `ivp`; the peak refinement itself is `modal_tbi._numeric`'s
+parabola and `modal_tbi.solvers.peaks`' free vibration.
 """
 
 from __future__ import annotations
@@ -9,8 +9,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from ..._numeric import parabolic_peak
 from ...modes import ModeShapes
-from ..peaks import free_vibration_peaks, parabolic_peak
+from ..peaks import free_vibration_peaks
 
 FloatArray = NDArray[np.float64]
 

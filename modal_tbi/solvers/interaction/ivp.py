@@ -15,9 +15,9 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
+from ..._numeric import sampled_maximum
 from ...errors import SolverError
 from ..peak_result import PeakResult
-from ..peaks import parabolic_peak
 from ._tracking import free_vibration_tail
 
 if TYPE_CHECKING:
@@ -341,17 +341,9 @@ def _sampled_peaks(t: FloatArray, Q: FloatArray, QDD: FloatArray, phi_obs: Float
     refined by the parabola through the neighbouring samples (inner maxima only)."""
     best, best_t = {}, {}
     for p, arr in ((0, Q), (2, QDD)):
-        yv = np.abs(arr @ phi_obs.T)  # (n_t, n_obs)
-        i = np.argmax(yv, axis=0)
-        cols = np.arange(yv.shape[1])
-        val, tm = yv[i, cols], t[i]
-        inner = (i > 0) & (i < t.size - 1)
-        i0 = np.clip(i, 1, t.size - 2)
-        y0_, y1_, y2_ = yv[i0 - 1, cols], yv[i0, cols], yv[i0 + 1, cols]
-        refined, sh = parabolic_peak(y0_, y1_, y2_, inner)
-        val = np.where(inner, refined, val)
+        i, val, sh = sampled_maximum(np.abs(arr @ phi_obs.T), axis=0)  # over (n_t, n_obs)
         best[p] = val[None]
-        best_t[p] = (tm + sh * h)[None]
+        best_t[p] = (t[i] + sh * h)[None]
     return best, best_t
 
 
