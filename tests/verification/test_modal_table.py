@@ -333,7 +333,9 @@ def test_mass_normalised_header_and_field_types(tmp_path):
     (tmp_path / "w.toml").write_text(
         text.replace("mass_normalised = true", 'mass_normalised = "yes"')
     )
-    with pytest.raises(DataFileError, match="mass_normalised.* is not true or false: write true or false"):
+    with pytest.raises(
+        DataFileError, match="mass_normalised.* is not true or false: write true or false"
+    ):
         mt.load_bridge(tmp_path / "w.toml")
 
 
