@@ -99,6 +99,16 @@ def check_speeds(speeds: ArrayLike) -> FloatArray:
     return v
 
 
+def check_positions(parameter: str, x: ArrayLike, L: float) -> FloatArray:
+    """Positions on the deck [m]: a non-empty 1-D array of finite values, 0 <= x <= `L`."""
+    x = np.atleast_1d(np.asarray(x, dtype=float))
+    if x.size == 0 or np.any(~np.isfinite(x)) or np.any(x < 0) or np.any(x > L):
+        raise bad_value(
+            parameter, x.tolist(), f"give positions in m on the deck, 0 <= x <= {L:g} m"
+        )
+    return x
+
+
 def default_points(bridge) -> FloatArray:
     """The default output points: midspan, or every span's midspan of a continuous beam."""
     if hasattr(bridge, "support_positions"):
@@ -117,10 +127,8 @@ def _output_points(
     elif points is None:
         x = np.array([0.5 * L]) if default is None else default
     else:
-        x = np.atleast_1d(np.asarray(points, dtype=float))
-    if x.size == 0 or np.any(~np.isfinite(x)) or np.any(x < 0) or np.any(x > L):
-        raise bad_value("points", x.tolist(), f"give positions within the span, 0 <= x <= {L:g} m")
-    return x
+        x = points
+    return check_positions("points", x, L)
 
 
 def setup(

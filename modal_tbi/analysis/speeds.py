@@ -12,6 +12,7 @@ import numpy as np
 
 from .. import _limits
 from .._numeric import grid, grid_size
+from .._validate import positive
 from ..codes.erri_d214 import SPEED_BAND_KMH
 from ..errors import bad_value
 from ..units import KMH, KMH_PER_MS
@@ -107,6 +108,5 @@ def default_band_kmh(trains) -> tuple[float, float]:
 def default_speeds(trains, step_kmh: float = 1.0) -> np.ndarray:
     """The default study band of `trains` (`default_band_kmh`) at `step_kmh`, ends included,
     in m/s."""
-    if isinstance(step_kmh, bool) or not isinstance(step_kmh, (int, float)) or not step_kmh > 0:
-        raise bad_value("step_kmh", step_kmh, "give a speed step > 0 in km/h, e.g. 1")
-    return grid(*default_band_kmh(trains), step_kmh) / KMH_PER_MS  # as erri_d214.band_speeds
+    step = positive("step_kmh", step_kmh, "km/h", "give a speed step > 0 in km/h, e.g. 1")
+    return grid(*default_band_kmh(trains), step) / KMH_PER_MS  # as erri_d214.band_speeds

@@ -43,7 +43,7 @@ from .._version import __version__
 from ..analysis import load_effects, sweep
 from ..analysis.load_effects import lm71_static
 from ..analysis.options import AnalysisOptions, resolve_options
-from ..analysis.setup import MAX_PLAUSIBLE_SPEED
+from ..analysis.setup import MAX_PLAUSIBLE_SPEED, check_positions
 from ..bridges import (
     Bridge,
     ContinuousBeam,
@@ -432,10 +432,7 @@ def _sections(br, sections) -> np.ndarray:
     if sections is None:
         xs = np.asarray(getattr(br, "support_positions", [0.0, L]), dtype=float)
         sections = np.sort(np.concatenate([0.5 * (xs[1:] + xs[:-1]), xs[1:-1]]))
-    x = np.atleast_1d(np.asarray(sections, dtype=float))
-    if x.size == 0 or not np.all(np.isfinite(x)) or x.min() < 0 or x.max() > L:
-        raise bad_value("sections", x.tolist(), f"give sections in m within the deck 0-{L:g} m")
-    return x
+    return check_positions("sections", sections, L)
 
 
 def _lm71(br, x, sleepers) -> dict:
