@@ -49,7 +49,7 @@ _NON_NEGATIVE_FIELDS = (
 _TEXT_AND_FLAGS = ("source", "as_moving_forces", "articulated")
 
 #: the categories a train may declare (`Train.category`); freight trains get their own default
-#: speed range (see `analysis.speeds.default_band`)
+#: speed range (see `analysis.speeds.default_band_kmh`)
 TRAIN_CATEGORIES = ("passenger", "freight")
 
 
