@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import _json
+from .._validate import positive
 from ..analysis.speeds import parse_range, parse_speeds
 from ..errors import InvalidModelError, MissingDependencyError, bad_value
 from ..units import KMH, KMH_PER_MS
@@ -118,16 +119,7 @@ def _band(text: str | None, trains) -> np.ndarray:
         from ..analysis.speeds import default_band_kmh
 
         text = "{:g}:{:g}:1".format(*default_band_kmh(trains))
-    return _speeds(text)
-
-
-def _speeds(text: str, flag: str = "--speeds") -> np.ndarray:
-    """`parse_speeds` (which bounds the size of a range) plus finiteness: ``nan``, ``inf`` are
-    not speeds."""
-    v = parse_speeds(text)
-    if not np.all(np.isfinite(v)):
-        raise bad_value(flag, text, "speeds must be finite km/h, e.g. 150:350:1")
-    return v
+    return parse_speeds(text)
 
 
 def _profile(text: str | None) -> str | None:
@@ -202,9 +194,7 @@ def _options(a, **fixed):
 
 def _kmh(value: float, flag: str, fix: str) -> float:
     """A positive speed given in km/h at `flag`, in m/s."""
-    if not (value > 0 and math.isfinite(value)):
-        raise bad_value(flag, value, fix)
-    return value * KMH
+    return positive(flag, value, "km/h", fix) * KMH
 
 
 def _cmd_bridges(a) -> int:
@@ -270,12 +260,11 @@ def _cmd_run(a) -> int:
 
     out = _check_out(a.out, a.force, "--out", RUN_FORMATS)
     plot = _check_out(a.plot, a.force, "--plot")
-    if not (a.speed > 0) or not math.isfinite(a.speed):
-        raise bad_value("--speed", a.speed, "give a positive speed in km/h")
+    speed = _kmh(a.speed, "--speed", "give a positive speed in km/h")
     r = simulate(
         _check_source(a.bridge, "bridge"),
         _check_source(a.train, "train"),
-        a.speed * KMH,
+        speed,
         model=a.model,
         options=_options(a, deck_max=a.deck_max),
     )
@@ -311,7 +300,7 @@ def _cmd_sweep(a) -> int:
 
     out = _check_out(a.out, a.force, "--out", SWEEP_FORMATS)
     plot = _check_out(a.plot, a.force, "--plot")
-    v = _speeds(a.speeds)
+    v = parse_speeds(a.speeds)
     models = [m.strip() for m in a.models.split(",") if m.strip()]
     r = sweep(
         _check_source(a.bridge, "bridge"),
@@ -673,7 +662,7 @@ def _cmd_monte_carlo(a) -> int:
 
     out = _check_out(a.out, a.force, "--out", (".json", ".npz"))
     plot = _check_out(a.plot, a.force, "--plot")
-    v = _speeds(a.speeds)
+    v = parse_speeds(a.speeds)
     r = monte_carlo(
         _check_source(a.bridge, "bridge"),
         _check_source(a.train, "train"),
