@@ -12,15 +12,16 @@ from __future__ import annotations
 import errno
 import os
 import stat
+import sys
 from os import PathLike
 from pathlib import Path
 from typing import Any
 
 from .errors import DataFileError, closest_name
 
-try:
+if sys.version_info >= (3, 11):
     import tomllib
-except ModuleNotFoundError:  # pragma: no cover - Python < 3.11
+else:  # pragma: no cover - Python < 3.11
     import tomli as tomllib
 
 __all__ = [

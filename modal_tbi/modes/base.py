@@ -35,10 +35,19 @@ class ModeShapes(Protocol):
         Points where the shapes' closed form changes (supports, segment ends) [m].
     """
 
-    omega: FloatArray
-    modal_mass: FloatArray
-    damping_ratio: FloatArray
-    nodes: FloatArray
+    # read-only properties (not plain attributes): the track line's and rail path's modes
+    # (`modes.approach.LineModes`) give them as properties
+    @property
+    def omega(self) -> FloatArray: ...
+
+    @property
+    def modal_mass(self) -> FloatArray: ...
+
+    @property
+    def damping_ratio(self) -> FloatArray: ...
+
+    @property
+    def nodes(self) -> FloatArray: ...
 
     @property
     def n_modes(self) -> int: ...
