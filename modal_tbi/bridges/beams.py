@@ -17,6 +17,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -91,6 +92,12 @@ class ModalBridge:
 class ChainBridge(ModalBridge):
     """A bridge whose modes come from a segment chain (`chain()`): the Wittrick–Williams
     count and the segment-wise exact modes."""
+
+    if TYPE_CHECKING:  # given by each subclass (dataclass fields and a method)
+        name: str
+        damping_ratio: float
+
+        def chain(self) -> BeamChain: ...
 
     def frequencies_below(self, fmax: float) -> int:
         """Number of modes with f < fmax [Hz] (Wittrick–Williams count, exact)."""
@@ -265,10 +272,11 @@ def mode_resources(bridge: Bridge, n: int) -> tuple[float, float]:
     """
     if isinstance(bridge, SimplySupportedBeam):
         return _SS_BYTES_PER_MODE * n, float(n)
-    if hasattr(bridge, "fit_report"):  # a modal table: fitted once, at construction
-        return 8.0 * n * bridge.x.size * 4, float(n)
-    if hasattr(bridge, "decks") and not bridge.coupled:  # every deck computes n modes
-        parts = [mode_resources(d, n) for d in bridge.decks]
+    b: Any = bridge  # also a modal table or a span series (duck-typed below)
+    if hasattr(b, "fit_report"):  # a modal table: fitted once, at construction
+        return 8.0 * n * b.x.size * 4, float(n)
+    if hasattr(b, "decks") and not b.coupled:  # every deck computes n modes
+        parts = [mode_resources(d, n) for d in b.decks]
         return sum(p[0] for p in parts), sum(p[1] for p in parts)
     n_grid = max(2001.0, 40.0 * n + 1.0)
     n_seg = bridge.chain().n_seg

@@ -11,6 +11,7 @@ import math
 from functools import cache
 from os import PathLike
 from pathlib import Path
+from typing import Any, cast
 
 import numpy as np
 
@@ -88,7 +89,7 @@ def bridge_from_dict(data: dict, where: str = "bridge") -> Bridge:
         )
     if kind == "continuous":
         return _continuous(data, where, name, zeta_pct / 100.0)
-    common = dict(
+    common: dict[str, Any] = dict(
         span=_toml_number(data, "span_m", where),
         EI=_toml_number(data, "EI_Nm2", where),
         mass_per_length=_toml_number(data, "mass_kg_per_m", where),
@@ -104,7 +105,7 @@ def bridge_from_dict(data: dict, where: str = "bridge") -> Bridge:
                     f'{where}: tables {sorted(extra)} are only for type = "spring-supported"'
                 )
             return SimplySupportedBeam(**common)
-        sides = {}
+        sides: dict[str, Any] = {}
         for side in ("left", "right"):
             t = data.get(side)
             if not isinstance(t, dict):
@@ -169,9 +170,10 @@ def _continuous(data: dict, where: str, name: str, zeta: float) -> ContinuousBea
         )
     try:
         return ContinuousBeam(
-            spans=tuple(_numbers(data, "spans_m", where)),
-            EI=_numbers(data, "EI_Nm2", where),
-            mass_per_length=_numbers(data, "mass_kg_per_m", where),
+            # (a single number too: ContinuousBeam checks and converts them)
+            spans=tuple(cast(Any, _numbers(data, "spans_m", where))),
+            EI=cast(Any, _numbers(data, "EI_Nm2", where)),
+            mass_per_length=cast(Any, _numbers(data, "mass_kg_per_m", where)),
             damping_ratio=zeta,
             supports=tuple(supports),
             name=name,

@@ -130,7 +130,10 @@ class SpanSeries(ModalBridge):
     def chain(self) -> BeamChain:
         """The decks as one segment chain with spring joints at the deck ends."""
         parts = [_deck_chain(d) for d in self.decks]
-        nodes, mus, EIs, joints = [0.0], [], [], []
+        nodes: list[float] = [0.0]
+        mus: list[float] = []
+        EIs: list[float] = []
+        joints: list[Joint] = []
         for i, (c, off) in enumerate(zip(parts, self.support_positions[:-1], strict=True)):
             if i > 0:
                 prev = parts[i - 1]
@@ -183,7 +186,7 @@ class SpanSeries(ModalBridge):
         )[:n]
         beta = np.ones((n, first[-1]))
         coeffs = np.zeros((n, first[-1], 4))
-        out = {"omega": [], "modal_mass": [], "damping_ratio": []}
+        out: dict[str, list[float]] = {"omega": [], "modal_mass": [], "damping_ratio": []}
         for j, (_, k, i) in enumerate(rows):
             m = sets[k]
             sl = slice(first[k], first[k + 1])

@@ -91,7 +91,7 @@ def _coefficients(bridge, xi: FloatArray) -> tuple[FloatArray, FloatArray]:
             "bridge: the supports do not hold the span (a mechanism): give vertical springs "
             "at both ends, or a clamp where one end is free"
         )
-    c = np.linalg.solve(A, rhs[..., None])[..., 0]
+    c: FloatArray = np.linalg.solve(A, rhs[..., None])[..., 0].astype(float, copy=False)
     return c[:, :4], c[:, 4:]
 
 

@@ -24,6 +24,7 @@ import io
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
@@ -114,6 +115,9 @@ class ModalTable(ModalBridge):
     check_orthogonality: bool = True
     name: str = ""
     source: str = field(default="", compare=False)
+
+    if TYPE_CHECKING:  # set in __post_init__ (not a dataclass field; ClassVar keeps it out)
+        _zeta: ClassVar[np.ndarray]
 
     def __post_init__(self) -> None:
         x = _array("x", self.x, 1)
@@ -276,6 +280,8 @@ class ModalTable(ModalBridge):
 
     @functools.cached_property
     def _fitted(self) -> tuple[ModeSet, FitReport]:
+        modal_mass = self.modal_mass
+        assert modal_mass is not None  # set by __post_init__
         nodes = self.nodes
         n_seg = nodes.size - 1
         sup = self.support_positions
@@ -286,7 +292,7 @@ class ModalTable(ModalBridge):
             self.x - self.x[0],
             self.phi,
             2 * math.pi * self.frequencies,
-            self.modal_mass,
+            modal_mass,
             self._zeta,
             nodes,
             moment_nodes=moment,
@@ -297,7 +303,7 @@ class ModalTable(ModalBridge):
         )
         self._check_fit(rep)
         if self.mass_per_length is not None and self.check_orthogonality:
-            _check_mass(ms, self.modal_mass)
+            _check_mass(ms, modal_mass)
         return ms, rep
 
     def _check_fit(self, rep: FitReport) -> None:

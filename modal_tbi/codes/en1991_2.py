@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import cast
 
 import numpy as np
 
@@ -19,7 +20,7 @@ from ..units import KMH, KMH_PER_MS
 from .en1990_a2 import ACC_LIMIT_BALLASTED, ACC_LIMIT_DIRECT_FASTENED  # noqa: F401 (re-export)
 
 
-def mode_cutoff_hz(frequencies_hz: Sequence[float]) -> float:
+def mode_cutoff_hz(frequencies_hz: Sequence[float] | np.ndarray) -> float:
     """Highest frequency to include: max(30 Hz, 1.5 f1, f3) (EN 1991-2, 6.4.6.5(3)).
 
     Parameters
@@ -195,7 +196,7 @@ def determinant_length(spans: Sequence[float], continuous: bool = False) -> floa
     continuous : bool
         The spans form one continuous beam (needed for more than one span).
     """
-    L = [_span(x) for x in ([spans] if np.ndim(spans) == 0 else list(spans))]
+    L = [_span(cast(float, x)) for x in ([spans] if np.ndim(spans) == 0 else list(spans))]
     if not L:
         raise bad_value("spans", spans, "give at least one span length in m")
     if len(L) == 1:

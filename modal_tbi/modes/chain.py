@@ -156,7 +156,8 @@ class BeamChain:
     def _dofs(self) -> tuple[tuple[tuple[int, tuple[float, float, float]], ...], ...]:
         """Per node, its DOF pairs [w, theta] as (first index, (k_v, k_phi, mass) to ground):
         one pair at an ordinary node, the left end's and the right end's at a joint."""
-        out, p = [], 0
+        out: list[tuple[tuple[int, tuple[float, float, float]], ...]] = []
+        p = 0
         for i in range(self.n_seg + 1):
             j = self._joint_at.get(i)
             if j is None:

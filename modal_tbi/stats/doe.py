@@ -185,7 +185,7 @@ def fractional_factorial(n_base: int, generators: Mapping[str, str] | str) -> Fr
     group: set[frozenset[str]] = set()
     for r in range(1, len(gen_words) + 1):
         for combo in itertools.combinations(gen_words, r):
-            w = frozenset()
+            w: frozenset[str] = frozenset()
             for x in combo:
                 w = _mul(w, x)
             group.add(w)

@@ -400,7 +400,7 @@ def reissue_warnings(
     kinds: dict[tuple[str, str], list[str]] = {}
     counts: dict[str, int] = {}
     for records in runs:
-        seen = {}
+        seen: dict[tuple[str, str], str] = {}
         for name, text in records:
             seen.setdefault((name, _NUMBER.sub("#", _COUNT.sub("", text))), text)
         for (name, kind), text in seen.items():

@@ -205,13 +205,12 @@ def catalogue_table() -> list[dict[str, object]]:
     rows: list[dict[str, object]] = []
     for entry in _catalogue().values():
         train = _build(entry)
-        single = isinstance(train, Train)
         rows.append(
             {
                 "name": entry.name,
                 "description": _describe(entry),
-                "category": train.category if single else "set",
-                "approximate": bool(train.approximate) if single else False,
+                "category": train.category if isinstance(train, Train) else "set",
+                "approximate": bool(train.approximate) if isinstance(train, Train) else False,
                 "source": train.source,
             }
         )

@@ -11,7 +11,7 @@ import dataclasses
 import math
 from collections.abc import Callable
 from os import PathLike
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -271,7 +271,7 @@ def eurostar() -> Train:
         pos = [pivot - 0.5 * base, pivot + 0.5 * base]
         half.append((labels[k], pos, tr_load, _carrying(bogie_data[k], bodies, k)))
     centre = first_pivot + (n_bogies - 1) * pitch + 0.5 * split
-    mirrored = [
+    mirrored: list[tuple[Any, Any, Any, Any]] = [
         (label, (2.0 * centre - np.asarray(pos, dtype=float))[::-1], load, None)
         for label, pos, load, _ in reversed(half)
     ]
@@ -345,7 +345,7 @@ def coach_train(file: str, n_repeat: int = 1) -> Train:
             pivots = num(t, "pivot_distance_m", w)
             front, rear = num_list(t, "ends_m", w)
             data = vehicle_data({k: v for k, v in t.items() if k not in _CAR_GEOMETRY_KEYS}, w)
-            half = 0.5 * float(data.axle_base)
+            half = 0.5 * float(cast(float, data.axle_base))
             p1 = x + front
             axles = [p1 - half, p1 + half, p1 + pivots - half, p1 + pivots + half]
             load = data.axle_load_from_masses()

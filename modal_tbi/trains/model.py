@@ -13,7 +13,7 @@ import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, ClassVar, cast
 
 import numpy as np
 
@@ -180,7 +180,7 @@ class VehicleData:
         masses = (self.car_body_mass, self.bogie_mass, self.wheelset_mass)
         if any(m is None for m in masses):
             return None
-        m_c, m_b, m_w = masses
+        m_c, m_b, m_w = cast("tuple[float, float, float]", masses)
         return (m_c + 2.0 * m_b + 4.0 * m_w) * g / 4.0
 
 
@@ -290,6 +290,11 @@ class Train:
     notes: str = ""
     approximate: bool = False
     category: str = "passenger"
+
+    if TYPE_CHECKING:  # set in __post_init__ (not dataclass fields; ClassVar keeps them out)
+        _positions: ClassVar[np.ndarray]
+        _loads: ClassVar[np.ndarray]
+        _vehicle_index: ClassVar[np.ndarray]
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str):
