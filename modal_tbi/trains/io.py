@@ -362,7 +362,14 @@ def _toml_numbers(data: dict[str, Any], key: str, path: Path, unit: str) -> list
     return out
 
 
-TRAIN_KEYS: tuple[str, ...] = ("name", "source", "notes", "approximate", "axle_positions_m", "axle_loads_kN")
+TRAIN_KEYS: tuple[str, ...] = (
+    "name",
+    "source",
+    "notes",
+    "approximate",
+    "axle_positions_m",
+    "axle_loads_kN",
+)
 TRAIN_KEYS += ("vehicle", "category")
 """Top-level keys of a user train TOML file."""
 
