@@ -27,6 +27,7 @@ Peaks over time are found on this exact solution by `modal_tbi.solvers.peaks`.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -146,13 +147,13 @@ class ModalSolution:
         pat = self._pattern_of[ie]  # type: ignore[attr-defined]
         patterns = self._patterns  # type: ignore[attr-defined]
         single = patterns.shape[0] == 1
-        groups = (
+        groups: list[tuple[int | None, Any]] = (
             [(None, slice(None))]
             if single
             else [(k, np.nonzero(pat == k)[0]) for k in range(patterns.shape[0])]
         )
         for k, rows in groups:
-            terms = slice(None) if k is None else np.nonzero(patterns[k])[0]
+            terms: Any = slice(None) if k is None else np.nonzero(patterns[k])[0]
             if k is not None and (terms.size == 0 or rows.size == 0):
                 continue
             ivr, ier = iv[rows], ie[rows]
@@ -170,7 +171,7 @@ class ModalSolution:
 
 def _homogeneous(s: ComplexArray, d0: FloatArray, v0: FloatArray) -> ComplexArray:
     """K with Re K = d0 and Re(s K) = v0 (so Re(K e^{s t}) starts at d0 with slope v0)."""
-    return d0 + 1j * (s.real * d0 - v0) / s.imag
+    return d0 + 1j * (s.real * d0 - v0) / s.imag  # type: ignore[return-value]  # numpy stubs
 
 
 @dataclass(frozen=True, eq=False)
@@ -362,7 +363,7 @@ def solve_modal(
     group, first = _term_groups(terms)
     CY = terms.C[None] * _particular(ev, terms, a, P)  # (n_ev, n_m, n_k)
     CYg = np.zeros(CY.shape[:2] + (first.size,), dtype=complex)
-    np.add.at(CYg, (slice(None), slice(None), group), CY)
+    np.add.at(CYg, (slice(None), slice(None), group), CY)  # type: ignore[arg-type]
     Hg = H[:, :, first] / modes.modal_mass[None, :, None]  # (n_v, n_m, n_g)
     members = np.zeros((first.size, modes.nodes.size - 1), dtype=bool)
     members[group, terms.seg] = True

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -240,7 +241,7 @@ def _grid(sol: ModalSolution, samples_per_period: float) -> _Grid:
 
 def _coarse_lower_bound(
     sol: ModalSolution, phi_obs: FloatArray, orders: tuple[int, ...], grid: _Grid
-) -> tuple[dict[int, FloatArray], FloatArray]:
+) -> tuple[dict[int, FloatArray], FloatArray, dict[int, FloatArray]]:
     """Step 1a: one exact evaluation per interval (its midpoint) and a probe of the free vibration.
 
     Returns the lower bound ``low`` of max |y^(p)| (p -> (n_v, n_obs)), a score of every
@@ -250,6 +251,8 @@ def _coarse_lower_bound(
     n_v = sol.s.shape[0]
     n_ev = sol.events.pos.size
     n_obs = phi_obs.shape[0]
+    iv_m: NDArray[np.int_]
+    ie_m: NDArray[np.int_]
     iv_m, ie_m = np.meshgrid(np.arange(n_v), np.arange(n_ev - 1), indexing="ij")
     iv_m, ie_m = iv_m.ravel(), ie_m.ravel()
     tau_m = 0.5 * grid.dur[iv_m, ie_m]
@@ -455,6 +458,11 @@ def _best_samples(
     return value, time
 
 
+def _nonzero2(mask: NDArray[np.bool_]) -> tuple[NDArray[np.int_], NDArray[np.int_]]:
+    """``np.nonzero`` of a 2-d mask, typed as the pair it is."""
+    return cast("tuple[NDArray[np.int_], NDArray[np.int_]]", np.nonzero(mask))
+
+
 def _newton_candidates(
     smp: _Samples, ay: FloatArray, value: FloatArray, samples_per_period: float
 ) -> tuple[NDArray[np.int_], NDArray[np.int_]]:
@@ -468,7 +476,7 @@ def _newton_candidates(
     loc[1:] &= ~same[1:, None] | (ay[1:] >= ay[:-1])
     loc[:-1] &= ~same[1:, None] | (ay[:-1] >= ay[1:])
     loc &= ay >= (1.0 - 1.5 * _delta(samples_per_period)) * value[smp.iv]
-    return np.nonzero(loc)
+    return _nonzero2(loc)
 
 
 def _delta(samples_per_period: float) -> float:
@@ -683,7 +691,9 @@ def peaks(
         sol = replace(sol, compiled=bool(compiled))
     env = _envelope_mask(envelope, phi_obs.shape[0])
     if env is not None and not env.all():  # the other points searched on their own
-        kw = dict(orders=orders, samples_per_period=samples_per_period, tail_periods=tail_periods)
+        kw: dict[str, Any] = dict(
+            orders=orders, samples_per_period=samples_per_period, tail_periods=tail_periods
+        )
         kw.update(newton_steps=newton_steps, compiled=compiled)
         parts = (peaks(sol, phi_obs[env], **kw, envelope=True), peaks(sol, phi_obs[~env], **kw))
         return {p: _join_points(env, parts[0][p], parts[1][p]) for p in orders}
@@ -707,7 +717,7 @@ def peaks(
     bounds = _interval_bounds(sol, phi_obs, orders, grid.dur, mids)  # p -> (n_v, n_ev, n_obs)
     done = _promising_intervals(score, bounds, lower, orders)
     use = _compiled.default() if compiled is None else bool(compiled)
-    first = _sample(sol, phi_obs, orders, grid, *np.nonzero(done), compiled=use)
+    first = _sample(sol, phi_obs, orders, grid, *_nonzero2(done), compiled=use)
     for p in orders:
         lower[p] = np.maximum(lower[p], _group_max(first.iv, first.ay[p], lower[p].shape[0])[0])
     env = _envelope_mask(envelope, phi_obs.shape[0])
@@ -720,7 +730,7 @@ def peaks(
         lower = {p: _envelope_floor(lo, samples_per_period, env) for p, lo in lower.items()}
     # 2. the free vibration's length, then every other interval that may hold the maximum
     grid.dur[:, -1] = _tail_length(bounds, lower, orders, grid, tail_periods)
-    select = np.nonzero(_intervals_reaching(bounds, lower, orders, done.shape) & ~done)
+    select = _nonzero2(_intervals_reaching(bounds, lower, orders, done.shape) & ~done)
     if start is None:
         second = _sample(sol, phi_obs, orders, grid, *select, compiled=use)
     else:

@@ -6,6 +6,8 @@ Private to `fixed_step` and `ivp`; the peak refinement itself (parabola, free vi
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -126,10 +128,10 @@ class HistoryRecorder:
         rows["q"].append(qt[0].copy())
         rows["qdd"].append(qtdd[0].copy())
         rows["y"].append(y[0].ravel().copy() if self.n_units else np.zeros(0))
-        rows["ydd"].append(ydd[0].ravel().copy() if self.n_units else np.zeros(0))
+        rows["ydd"].append(cast(FloatArray, ydd)[0].ravel().copy() if self.n_units else np.zeros(0))
         cf = self.P.astype(float).copy()
         if J.size:
-            cf[J] = Fc[0]
+            cf[J] = cast(FloatArray, Fc)[0]
         rows["contact"].append(cf)
 
     def arrays(self) -> dict[str, FloatArray]:

@@ -55,7 +55,7 @@ def hertz_stiffness(axle_load: float, wheel_radius: float = 0.46) -> float:
     return 2.0 * 1.5 * P ** (1.0 / 3.0) / G
 
 
-def _check_wheel_mass(vs: VehicleSystem, j: int) -> None:
+def _check_wheel_mass(vs: VehicleSystem, j: int | np.integer) -> None:
     """A contact spring needs a wheel mass to carry (a massless wheel DOF is singular)."""
     if not vs.m[j] > 0:
         raise InvalidModelError(
@@ -88,6 +88,7 @@ def with_contact_spring(vs: VehicleSystem, k_contact: float) -> VehicleSystem:
     k_h = positive("contact_stiffness", k_contact, "N/m")
     n_w = vs.P.size
     units, first, wheel_dof, new_unit = [], [], {}, np.full(n_w, -1)
+    j: int | np.integer  # numpy indices, then the dict's int keys
     for u in range(vs.n_units):
         wheels = np.flatnonzero(vs.unit_of == u)
         blocks, dofs = _unit_blocks(vs, u, wheels, k_h)

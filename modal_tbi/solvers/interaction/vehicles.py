@@ -189,10 +189,10 @@ class _Assembly:
         u = len(self.units)
         self.units.append((Mf[:nb, :nb], Cf[:nb, :nb], Kf[:nb, :nb]))
         for i, j in enumerate(idx):
-            w = nb + i
+            iw = nb + i
             self.unit_of[j] = u
-            self.m[j], self.c[j], self.k[j] = Mf[w, w], Cf[w, w], Kf[w, w]
-            self.couplings.append((int(j), Kf[:nb, w], Cf[:nb, w]))
+            self.m[j], self.c[j], self.k[j] = Mf[iw, iw], Cf[iw, iw], Kf[iw, iw]
+            self.couplings.append((int(j), Kf[:nb, iw], Cf[:nb, iw]))
 
     def add_axle_units(self, idx, ms: float, mu: float, kk: float, cc: float) -> None:
         """A sprung mass `ms` on (kk, cc) above an unsprung mass `mu`, at every axle of `idx`."""
@@ -301,7 +301,7 @@ def _vehicle_rb1(asm: _Assembly, veh: Vehicle, idx: NDArray[np.int_]) -> None:
     asm.add_unit(idx, mass(mc, Jc, mw), damping(cc, *e), stiffness(kk, *e), 2)
 
 
-_RB1_MATRICES = {
+_RB1_MATRICES: dict[int, tuple[Callable[..., FloatArray], ...]] = {
     2: (_gen.rb1_2_mass, _gen.rb1_2_damping, _gen.rb1_2_stiffness),
     4: (_gen.rb1_4_mass, _gen.rb1_4_damping, _gen.rb1_4_stiffness),
 }
