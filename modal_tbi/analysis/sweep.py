@@ -9,7 +9,7 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 from functools import partial
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -96,7 +96,7 @@ def sweep(
     tbi = (o.convective, o.sim_wheel_mass, irr, o.contact_stiffness)
     _check_resources(s, lms, trains, v, n_workers, o.steps_per_period, limits, tbi)
     records = input_warnings(s, trains, v, o, fixed_steps=any(lm.interaction for lm in lms))
-    options = dict(
+    job_options = dict(
         samples_per_period=o.samples_per_period,
         convective=o.convective,
         sim_wheel_mass=o.sim_wheel_mass,
@@ -107,7 +107,7 @@ def sweep(
         contact_stiffness=o.contact_stiffness,
     )
     threshold = o.refine_threshold if o.refine else None
-    one = partial(_job, s, v, options, threshold, bool(step_check))
+    one = partial(_job, s, v, job_options, threshold, bool(step_check))
     jobs = [(lm, tr) for lm in lms for tr in trains]
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", ContactLossWarning)
@@ -391,7 +391,7 @@ def _max_over_axles(pks: list[PeakResult]) -> FloatArray | None:
     """Delta Q / Q per train and speed: the largest over the axles (n_trains, n_speeds)."""
     if pks[0].max_load_ratio is None:
         return None
-    return np.stack([pk.max_load_ratio.max(axis=1) for pk in pks])
+    return np.stack([cast(FloatArray, pk.max_load_ratio).max(axis=1) for pk in pks])
 
 
 def _check_resources(
@@ -412,7 +412,9 @@ def _check_resources(
     of all jobs adds up.
     """
     n_obs = s.x_obs.size
-    convective, sim_wheel_mass, irr, k_contact = (*options_tbi, None, None)[:4]
+    convective, sim_wheel_mass, irr, k_contact = cast(
+        "tuple[Any, ...]", (*options_tbi, None, None)[:4]
+    )
     n_proc = max(1, min(n_workers, v.size // 8))
     mf_mem, mf_ev, tbi_mem, tbi_ev = [], 0.0, [0.0], 0.0
     for lm in lms:

@@ -26,6 +26,7 @@ import math
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -250,12 +251,13 @@ class SampledProfile(Profile):
 
     def _inside(self, x: ArrayLike) -> tuple[FloatArray, NDArray[np.bool_]]:
         xx = np.asarray(x, dtype=float)
-        return xx, (xx >= self.x[0]) & (xx <= self.x[-1])
+        xs = cast(FloatArray, self.x)  # an array after __post_init__
+        return xx, (xx >= xs[0]) & (xx <= xs[-1])
 
     def _eval(self, x: ArrayLike, order: int, given) -> FloatArray:
         xx, on = self._inside(x)
         if given is not None:
-            vals = np.interp(xx, self.x, np.asarray(given, dtype=float))
+            vals = np.interp(xx, cast(FloatArray, self.x), np.asarray(given, dtype=float))
         else:
             vals = self._spline(xx, order)
         return np.where(on, vals, 0.0)

@@ -154,7 +154,8 @@ class Irregularity:
         def evaluate(x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
             xx = np.clip(np.asarray(x, dtype=float), lo, hi)
             before = np.asarray(x) < lo  # r = 0 ahead of the fade
-            return tuple(np.where(before, 0.0, f(xx)) for f in (poly, d1, d2))
+            y0, y1, y2 = (np.where(before, 0.0, f(xx)) for f in (poly, d1, d2))
+            return y0, y1, y2
 
         return evaluate
 

@@ -152,7 +152,7 @@ class MonteCarloResult:
         if suf == ".json":
             p.write_text(_json.dumps(self.to_dict(), indent=1))
         elif suf == ".npz":
-            arrays = {f"{q}_samples": a for q, a in self.samples.items()}
+            arrays: dict[str, Any] = {f"{q}_samples": a for q, a in self.samples.items()}
             arrays |= {f"{q}_smooth": a for q, a in self.smooth.items()}
             np.savez(p, speed=self.speed, meta=np.array(_json.dumps(self.to_dict())), **arrays)
         else:

@@ -697,7 +697,7 @@ class SweepResult:
         elif suf == ".nc":
             self.to_xarray().to_netcdf(p)
         else:
-            arrays = {}
+            arrays: dict[str, Any] = {}
             for m, r in self.results.items():
                 arrays[f"{m}_acceleration"] = r.acceleration
                 arrays[f"{m}_displacement"] = r.displacement
@@ -833,7 +833,7 @@ def _attrs(q: str) -> dict[str, str]:
 
 def _flat(info: RunInfo) -> dict[str, Any]:
     d = info.to_dict()
-    out = {}
+    out: dict[str, Any] = {}
     for k, v in d.items():
         if isinstance(v, bool):
             out[k] = int(v)

@@ -162,7 +162,7 @@ class DampingFit:
 
     def to_dict(self) -> dict:
         """The `fit-damping --json` document (km/h, m/s^2, %)."""
-        doc = {
+        doc: dict[str, Any] = {
             "delta_zeta_percent": _num(self.delta_zeta_percent),
             "model": self.model,
             "criterion": self.criterion,
@@ -245,7 +245,7 @@ class DampingFit:
         p = Path(path)
         lost = set(self.contact_loss_speeds_kmh())
         info = self._info()
-        meta_keys = ("version", "bridge", "train", "model", "criterion")
+        meta_keys: tuple[str, ...] = ("version", "bridge", "train", "model", "criterion")
         meta_keys += ("zeta_percent", "delta_zeta_percent", "n_modes")
         meta = [
             "" if info[k] is None else f"{info[k]:.6g}" if isinstance(info[k], float) else info[k]
@@ -284,7 +284,7 @@ class DampingFit:
         return plot_damping_fit(self, **kwargs)
 
 
-def _num(x: float) -> float | None:
+def _num(x: float | None) -> float | None:
     return None if x is None or not math.isfinite(x) else float(x)
 
 
