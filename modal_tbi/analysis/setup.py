@@ -11,6 +11,7 @@ import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -137,6 +138,7 @@ def setup(
     ms = br.modes(n_modes=o.n_modes, fmax=o.fmax, limits=o.limits if limits is None else limits)
     points, mode = o.points, o.deck_max
     x = _output_points(br.span, points, bool(mode), deck_points, default_points(br))
+    track: ModeShapes
     if o.rail_bending:
         track = rail_path(ms, o.approach_length)
         lead = track.lead
@@ -182,7 +184,7 @@ def _coupling_info(s: Setup) -> dict:
     """The springs between the deck ends of a coupled series (none otherwise)."""
     if not getattr(s.bridge, "coupled", False):
         return {}
-    b = s.bridge
+    b: Any = s.bridge  # a coupled SpanSeries
     return {
         "series_coupling": {"k_v_N_per_m": b.coupling_k_v, "k_phi_Nm_per_rad": b.coupling_k_phi}
     }
@@ -207,7 +209,7 @@ def train_list(train: Train | TrainSet | str | Path | Sequence) -> tuple[str, li
         for t in trains:
             flat.extend(t.trains if isinstance(t, TrainSet) else [t])
         return "+".join(t.name for t in flat), flat
-    tr = load_train(train)
+    tr = load_train(cast("Train | TrainSet | str | Path", train))
     if isinstance(tr, TrainSet):
         return tr.name, list(tr.trains)
     return tr.name, [tr]
@@ -222,6 +224,7 @@ def contact_loss(
     bad = np.nonzero(pk.min_contact_ratio < 0)[0]
     if bad.size == 0:
         return True, "ok", []
+    assert pk.min_contact_axle is not None and pk.min_contact_x is not None  # with the ratio
     events = [
         {
             "train": train,

@@ -28,6 +28,9 @@ from ..codes.en1991_2 import first_frequency_limits_hz, mode_cutoff_hz
 from ..errors import InvalidModelError, bad_value
 from ..modes import BeamChain, ModeSet, modes_of_chain
 
+if TYPE_CHECKING:  # every bridge type (the package's union; its modules import this one)
+    from . import Bridge as AnyBridge
+
 
 def _positive(name: str, value: float, unit: str) -> float:
     return positive(name, value, unit)
@@ -355,7 +358,7 @@ def _decks_en_count(bridge) -> int:
     )
 
 
-def en_mode_rule(bridge: Bridge) -> tuple[int, float]:
+def en_mode_rule(bridge: AnyBridge) -> tuple[int, float]:
     """(number of modes, cut-off [Hz]) of the EN 1991-2 rule max(30 Hz, 1.5 f1, f3)."""
     first = _cached_modes(bridge, 3, None)
     cutoff = _en_cutoff(bridge, first)
@@ -372,7 +375,7 @@ F1_LOW_FACTOR = 0.5
 F1_HIGH_FACTOR = 2.0
 
 
-def plausibility(bridge: Bridge, ms: ModeSet) -> list[str]:
+def plausibility(bridge: AnyBridge, ms: ModeSet) -> list[str]:
     """Messages for a bridge that is most likely given in wrong units (empty: plausible).
 
     - f1 below half the EN 1991-2 lower limit or above twice the upper limit for its span
