@@ -29,7 +29,7 @@ import os
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -87,7 +87,8 @@ def load_effects(
     spp = history_samples_per_period
     if not (isinstance(spp, int | float) and spp >= 8):
         raise bad_value("history_samples_per_period", spp, "use at least 8 (default 20)")
-    s = setup(bridge, replace(o, points=sections, deck_max=False))
+    # (any array_like of sections: AnalysisOptions checks and converts them)
+    s = setup(bridge, replace(o, points=cast(Any, sections), deck_max=False))
     name, trains = train_list(train)
     v = check_speeds(speeds)
     ms, L = s.modes, s.modes.span
@@ -259,5 +260,6 @@ def lm71_static(
             k = int(np.argmax(total))
             if best is None or total[k] > best[0]:
                 best = (total[k], sign, c[k])
+        assert best is not None  # both signs tried
         value[i], where[i] = alpha * best[1] * best[0], best[2]
     return {"value": value, "group_centre_m": where}

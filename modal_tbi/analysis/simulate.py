@@ -230,7 +230,7 @@ def _history_until(h: dict, s: Setup, P: FloatArray, dt: float, t_end: float) ->
     if n_more <= 0:
         keep = t <= t_end * (1 + 1e-12)
         return {**h, "t": t[keep], **{k: np.asarray(h[k])[:, keep] for k in _TIME_ROWS if k in h}}
-    tau = dt * np.arange(1, n_more + 1)
+    tau = dt * np.arange(1, n_more + 1, dtype=float)
     q, qdd = free_vibration_history(s.modes, s.zeta, h["q_exit"], h["qd_exit"], tau)
     out = {**h, "t": np.concatenate([t, h["t_exit"] + tau])}
     out["q"] = np.hstack([h["q"], q])
@@ -267,6 +267,8 @@ def _simulate_tbi(
             v, s.phi_obs, steps_per_period=o.steps_per_period, record=True, limits=limits
         )
     pk = on_deck(pk, v, s.lead)
+    # recorded by both integrators
+    assert pk.history is not None and pk.dt is not None and pk.min_contact_ratio is not None
     h = (
         pk.history
         if t_end is None
