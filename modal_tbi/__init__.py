@@ -127,7 +127,8 @@ __all__ = [
 ]
 
 if TYPE_CHECKING:  # the same names for type checkers and editors (checked by a unit test)
-    from .analysis import AnalysisOptions, load_effects, simulate, sweep
+    # (mypy binds these first to the same-named submodules of analysis: an import-cycle quirk)
+    from .analysis import AnalysisOptions, load_effects, simulate, sweep  # type: ignore[no-redef]
     from .bridges import (
         ContinuousBeam,
         ModalTable,
