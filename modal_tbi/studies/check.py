@@ -33,7 +33,7 @@ import math
 import warnings
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -326,7 +326,7 @@ def check(
         "trains": [str(getattr(t, "name", t)) for t in trains],
         "tbi": list(tbi),
     }
-    base = dict(
+    base: dict[str, Any] = dict(
         bridge=br.name,
         line_speed_kmh=V,
         dynamic_analysis_required=required,
@@ -475,7 +475,7 @@ def _lm71(br, x, sleepers) -> dict:
         "shear": dict(zip(ends, values("shear", ends), strict=True)),
         "rotation": dict(zip(ends, values("rotation", ends), strict=True)),
     }
-    out = {f"{q}_at": (lambda xx, t=t: t[float(xx)]) for q, t in table.items()}
+    out: dict[str, Any] = {f"{q}_at": (lambda xx, t=t: t[float(xx)]) for q, t in table.items()}
     out.update(
         deck_x=deck,
         deck_deflection=np.abs(values("deflection", deck)),
@@ -658,6 +658,7 @@ def _modes_table(br) -> list[dict]:
 
 
 def _load_model_names(given, L, structure, decision) -> list[str]:
+    names: tuple[str, ...] | list[str]
     if given is None:
         names, reason = ec.hslm_selection(L, structure)
         decision.append(f"load models: {reason}")
@@ -688,7 +689,7 @@ def _speeds(V, step, v_min) -> np.ndarray:
 
 
 def _variants(br, zeta, mass_factors, stiffness_factors) -> list[tuple[str, Bridge]]:
-    out = []
+    out: list[tuple[str, Bridge]] = []
     fm_all = [_positive("mass_factors", f, "give factors > 0, e.g. 0.9,1.1") for f in mass_factors]
     fs_all = [
         _positive("stiffness_factors", f, "give factors > 0, e.g. 1.0,1.2")
@@ -1021,4 +1022,4 @@ def _governing(r, model, quantity) -> tuple[float, str, float, float]:
         value, v, x = r.best(model, quantity, name)
         if best is None or value > best[0]:
             best = (value, name, v, x)
-    return best
+    return cast("tuple[float, str, float, float]", best)
