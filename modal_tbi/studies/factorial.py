@@ -17,7 +17,7 @@ import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -47,7 +47,7 @@ from ..stats.doe import (
     lenth,
     parse_generators,
 )
-from ..trains import CATALOGUE_NAMES, TrainSet, Vehicle, load_train
+from ..trains import CATALOGUE_NAMES, Train, TrainSet, Vehicle, load_train
 from ..units import KMH_PER_MS
 from .runner import run_tasks
 
@@ -100,8 +100,9 @@ def _apply(task: dict) -> dict:
     edge of the range, and the contact record of the run's load model: ``contact_loss`` (a
     tensile wheel-rail force at some speed; always False for MF) and ``min_contact_ratio``
     (minimum contact force / static axle load over the speeds; None for MF)."""
-    bridge = load_bridge(task["bridge"])
-    train = load_train(task["train"])
+    # (the bridge and train types vary with the settings: replaced field by field below)
+    bridge: Any = load_bridge(task["bridge"])
+    train: Any = load_train(task["train"])
     model = task["model"]
     for p, val in task["settings"].items():
         if p in ("EI", "mass_per_length", "damping_ratio"):
@@ -292,7 +293,7 @@ class ScreeningResult:
         [km/h], contact_loss and min_contact_ratio (empty where not recorded)."""
         p = Path(path)
         cl = [None] * len(self.y) if self.contact_loss is None else self.contact_loss.tolist()
-        cr = [None] * len(self.y) if self.min_contact_ratio is None else self.min_contact_ratio
+        cr: Any = [None] * len(self.y) if self.min_contact_ratio is None else self.min_contact_ratio
         with p.open("w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow(
@@ -479,9 +480,9 @@ def _levels(f: Factor, br) -> tuple[object, object]:
         if f.low is None or f.high is None:
             raise bad_value(f"factor {f.name}", "levels", "give low and high, or relative")
         for lv in (f.low, f.high):
-            if not _is_number(lv) or not math.isfinite(lv):
+            if not _is_number(lv) or not math.isfinite(cast(float, lv)):
                 raise bad_value(f"factor {f.name} level", lv, "give the levels as finite numbers")
-        low, high = float(f.low), float(f.high)
+        low, high = float(cast(float, f.low)), float(cast(float, f.high))
     _check_level_pair(f, low, high)
     for lv in (low, high):
         _check_value(f, lv, br)
@@ -577,7 +578,7 @@ def _check_system(factors: list[Factor], levels: list, train, model: str, respon
         for t in loaded:
             if not any(
                 v.data is not None and getattr(v.data, f.parameter, None) is not None
-                for v in t.vehicles
+                for v in cast(Train, t).vehicles  # (train sets refused above)
             ):
                 raise bad_value(
                     f"factor {f.name}",
