@@ -23,7 +23,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -159,10 +159,10 @@ def _beam(spec: dict[str, Any]) -> SimplySupportedBeam | ContinuousBeam | SpanSe
     kind, n = spec.get("kind", "simply-supported"), int(spec.get("n_spans", 1))
     args = (spec["EI_Nm2"], spec["mass_kg_per_m"], spec["damping_percent"] / 100.0)
     if kind == "continuous":
-        return ContinuousBeam([spec["span_m"]] * n, *args, name=spec["name"])
+        return ContinuousBeam(cast(Any, [spec["span_m"]] * n), *args, name=spec["name"])
     deck = SimplySupportedBeam(spec["span_m"], *args, name=spec["name"])
     if kind == "series":
-        return SpanSeries([deck] * n, name=spec["name"])
+        return SpanSeries(cast(Any, [deck] * n), name=spec["name"])
     return deck
 
 
@@ -194,7 +194,7 @@ def erri_mode_count(bridge, n_spans: int = 1) -> int:
 def _curve_task(task: dict[str, Any]) -> dict[str, Any]:
     """One (bridge, train) calibration; runs in a worker."""
     spec, train_name = task["bridge"], task["train"]
-    train = load_train(train_name)
+    train = cast(Train, load_train(train_name))  # single trains (the calibration's)
     speeds = np.asarray(task["speeds"], dtype=float)
     beam = _beam(spec)
     n_modes = task.get("n_modes")
@@ -212,7 +212,7 @@ def _curve_task(task: dict[str, Any]) -> dict[str, Any]:
             n_modes=n_modes,
         )
     except InvalidModelError as exc:  # e.g. RB2 on an articulated train: record, go on
-        row = {k: None for k in FIELDS}
+        row: dict[str, Any] = {k: None for k in FIELDS}
         row.update(
             key=task["key"],
             bridge=spec["name"],
