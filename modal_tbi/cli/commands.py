@@ -13,6 +13,7 @@ import os
 import sys
 import tempfile
 from pathlib import Path
+from typing import Any, cast
 
 import numpy as np
 
@@ -35,7 +36,18 @@ def _points(text: str | None) -> np.ndarray | None:
 
 
 #: figure formats written by ``--plot`` (matplotlib's ``savefig`` formats)
-PLOT_FORMATS = (".png", ".pdf", ".svg", ".svgz", ".eps", ".ps", ".jpg", ".jpeg", ".tif", ".tiff")
+PLOT_FORMATS: tuple[str, ...] = (
+    ".png",
+    ".pdf",
+    ".svg",
+    ".svgz",
+    ".eps",
+    ".ps",
+    ".jpg",
+    ".jpeg",
+    ".tif",
+    ".tiff",
+)
 PLOT_FORMATS += (".webp", ".pgf")
 RUN_FORMATS = (".csv", ".json", ".npz")
 SWEEP_FORMATS = (".json", ".csv", ".npz", ".nc")
@@ -245,7 +257,7 @@ def _cmd_modes(a) -> int:
     plot = _check_out(a.plot, a.force, "--plot")
     b = load_bridge(_check_source(a.bridge, "bridge"))
     ms = b.modes(n_modes=a.n_modes, fmax=a.fmax)
-    doc = {
+    doc: dict[str, Any] = {
         "bridge": b.name,
         "modes": [
             {"n": i + 1, "f_hz": float(f), "modal_mass_kg": float(m)}
@@ -605,15 +617,15 @@ def _cmd_check(a) -> int:
     out = _check_out(a.out, a.force, "--out", (".json",))
     design = CheckOptions(
         track=a.track,
-        trains=[_check_source(t, "train") for t in _train_list(a.trains)],
-        vehicle_models=_names(a.tbi),
+        trains=tuple(_check_source(t, "train") for t in _train_list(a.trains)),
+        vehicle_models=tuple(_names(a.tbi)),
         bridge_type=a.bridge_type,
         maintenance=a.maintenance,
-        load_models=_names(a.load_models) if a.load_models is not None else None,
+        load_models=tuple(_names(a.load_models)) if a.load_models is not None else None,
         delta_zeta=None if a.delta_zeta is None else _delta_zeta_pct(a.delta_zeta),
-        mass_factors=_factors(a.mass_factors, "--mass-factors"),
-        stiffness_factors=_factors(a.stiffness_factors, "--stiffness-factors"),
-        sections=_points(a.sections),
+        mass_factors=tuple(_factors(a.mass_factors, "--mass-factors")),
+        stiffness_factors=tuple(_factors(a.stiffness_factors, "--stiffness-factors")),
+        sections=cast(Any, _points(a.sections)),  # (CheckOptions makes it a tuple)
         torsion_frequency=a.torsion_frequency,
         annex_f_limit=a.annex_f_limit,
         determinant_length=a.determinant_length,

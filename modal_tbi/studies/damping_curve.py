@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any, cast
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import _json
 from .._validate import check_int, positive
@@ -76,7 +77,7 @@ KINDS = {"simply-supported": "SS", "continuous": "CB", "series": "SER"}
 
 
 def bridge_family(
-    spans: Sequence[float],
+    spans: Sequence[float] | np.ndarray,
     n_frequencies: int = 3,
     masses: Sequence[float] = (10_000.0, 20_000.0),
     bridge_type: str = "prestressed-concrete",
@@ -329,7 +330,7 @@ def damping_curve(
     bridges: Sequence[dict[str, Any]],
     trains: Sequence[str] = ("ICE2",),
     model: str = "SIM",
-    speeds: Sequence[float] | None = None,
+    speeds: ArrayLike | None = None,
     criterion: str = "highest-peak",
     n_modes: int | None = None,
     refine: bool = True,

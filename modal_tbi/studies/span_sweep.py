@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import _json
 from .._validate import check_int, positive
@@ -35,10 +36,10 @@ ROW_SCHEMA = "span-sweep/3"
 
 
 def span_sweep(
-    spans: Sequence[float],
+    spans: Sequence[float] | np.ndarray,
     train: str = "ICE2",
     models: Sequence[str] = ("MF", "SIM"),
-    speeds: Sequence[float] | None = None,
+    speeds: ArrayLike | None = None,
     bridge_type: str = "prestressed-concrete",
     mass_per_length: float = 15_000.0,
     *,
