@@ -9,7 +9,7 @@ wheel, on the span or off it, follows the profile.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -107,18 +107,19 @@ class _CoupledRHS:
         kva, cva = vs.kvec[allw], vs.cvec[allw]
         np.add.at(
             fy,
-            (slice(None), vs.unit_of[allw]),
+            (slice(None), vs.unit_of[allw]),  # type: ignore[arg-type]  # numpy stubs
             -(kva[None] * w[:, allw, None] + cva[None] * wd[:, allw, None]),
         )
         if self.pb.unilateral:
             self._unilateral(J, y, w, force, fy)
-        return np.einsum("uab,tub->tua", self.Minv_u, fy)
+        return np.einsum("uab,tub->tua", cast(FloatArray, self.Minv_u), fy)  # units: set
 
     def _unilateral(self, J, y, w, force, fy) -> None:
         """Contact springs that cannot pull: where ``F = P + k_H (z - w)`` < 0 the wheel is in
         the air, F = 0 (`force` of the wheels J and the wheel DOFs' forcing `fy` corrected in
         place)."""
         vs = self.pb.vs
+        assert vs.contact_dof is not None  # unilateral: contact springs
         F_lin, F = self.contact_forces(y, w)
         with_spring = np.flatnonzero(vs.contact_dof >= 0)
         dof = vs.contact_dof[with_spring]
@@ -132,6 +133,7 @@ class _CoupledRHS:
         """(linear, clamped at 0) forces of the contact springs, (n_t, n_springs), from the
         unit DOFs y (n_t, n_u, b) and the rail under every wheel w (n_t, n_w)."""
         vs = self.pb.vs
+        assert vs.contact_dof is not None and vs.contact_stiffness is not None  # springs
         with_spring = np.flatnonzero(vs.contact_dof >= 0)
         z = y.reshape(y.shape[0], -1)[:, vs.contact_dof[with_spring]]
         F_lin = vs.P[with_spring][None] + vs.contact_stiffness * (z - w[:, with_spring])
@@ -189,7 +191,9 @@ class _Separations:
         vs = rhs.pb.vs
         self.rhs = rhs
         self.wheels = (
-            np.flatnonzero(vs.contact_dof >= 0) if rhs.pb.unilateral else np.zeros(0, dtype=int)
+            np.flatnonzero(cast(NDArray[np.int_], vs.contact_dof) >= 0)
+            if rhs.pb.unilateral
+            else np.zeros(0, dtype=int)
         )
         self._last: tuple | None = None
         self.in_air: set[int] = set()
@@ -213,6 +217,7 @@ class _Separations:
             w[on] = pb.ms.phi(x[on]).T @ Y[:n_m]
         if rhs.track is not None:
             w += rhs.track(x)[0]
+        assert pb.vs.contact_dof is not None and pb.vs.contact_stiffness is not None  # springs
         z = Y[n_m + pb.vs.contact_dof[j]]
         F = pb.vs.P[j] + pb.vs.contact_stiffness * (z - w)
         self._last = (key, F)
@@ -227,8 +232,8 @@ class _Separations:
             def ev(t, Y, *args, i=i):
                 return float(self._forces(t, Y)[i])
 
-            ev.terminal = True
-            ev.direction = 1.0 if int(j) in self.in_air else -1.0
+            ev.terminal = True  # type: ignore[attr-defined]  # solve_ivp's event attributes
+            ev.direction = 1.0 if int(j) in self.in_air else -1.0  # type: ignore[attr-defined]
             out.append(ev)
         return out or None
 
