@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING, NamedTuple, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -283,6 +283,7 @@ def _track_rows(pb: CoupledProblem, ds: float, n_steps: int, x_rows, windows, Di
     vs, a_pos = pb.vs, pb.vs.axle_positions
     longest = max((np.ptp(a_pos[w]) for w in _unit_wheels(vs) if w.size), default=0.0)
     track = pb.track(-pb.lead_in - 2 * ds, pb.L + longest + 4 * ds)
+    assert track is not None  # an irregularity
     r, dr, d2r = track(x_rows)
     kk_off, jj_off = np.zeros(0, dtype=int), np.zeros(0, dtype=int)
     y0 = yd0 = ydd0 = None
@@ -428,7 +429,7 @@ def _plan(
         conv=1.0 if pb.conv else 0.0,
         a0=a0,
         a1=a1,
-        Dinv=Dinv,
+        Dinv=cast("FloatArray | None", Dinv),
         jj=jj,
         ph=ph,
         dph=dph,
@@ -509,7 +510,8 @@ class _Units:
         self.ydd = np.zeros_like(self.y)
         tr = plan.track
         if tr is not None and tr.y0 is not None:  # the units arrive from the lead-in
-            self.y, self.yd, self.ydd = tr.y0.copy(), tr.yd0.copy(), tr.ydd0.copy()
+            yd0, ydd0 = cast(FloatArray, tr.yd0), cast(FloatArray, tr.ydd0)  # with y0
+            self.y, self.yd, self.ydd = tr.y0.copy(), yd0.copy(), ydd0.copy()
         if tr is not None and vs.n_units:
             self.kv = np.reshape(vs.kvec, (vs.P.size, vs.b))
             self.cv = np.reshape(vs.cvec, (vs.P.size, vs.b))
@@ -521,6 +523,8 @@ class _Units:
         plan, vs = self.plan, self.vs
         if not vs.n_units:
             return None
+        assert plan.unit_first is not None and plan.unit_last is not None  # with units
+        assert plan.Dinv is not None
         # units between their first wheel's entry and last wheel's exit (contiguous);
         # the others are at rest (not yet arrived) or gone (no longer coupled)
         lo = int(np.searchsorted(plan.unit_last, k, side="left"))
@@ -542,19 +546,21 @@ class _Units:
         """Forcing -(kvec r + cvec v r') (n_v, n_ua, b) of the window's units by their wheels
         off the span at k+1 (on the profile, on rigid ground)."""
         tr, vs = self.plan.track, self.vs
+        assert tr is not None  # called on a rough track only
         sl = slice(tr.off_starts[k], tr.off_starts[k + 1])
         j = tr.off_jj[sl]
         f = np.zeros((self.plan.v.size, n_ua, vs.b))
         kr = self.kv[j] * tr.off_r[sl, None]
         cr = self.cv[j] * tr.off_dr[sl, None]
         rel = vs.unit_of[j] - lo
-        np.add.at(f, (slice(None), rel), -(kr[None] + self.plan.v[:, None, None] * cr[None]))
+        np.add.at(f, (slice(None), rel), -(kr[None] + self.plan.v[:, None, None] * cr[None]))  # type: ignore[arg-type]
         return f
 
     def advance(self, pred: _UnitPrediction | None, y_new: FloatArray | None) -> None:
         """Store y_{k+1} = `y_new` of the window and its Newmark velocity and acceleration."""
-        if pred is None or not y_new.shape[1]:
+        if pred is None or not cast(FloatArray, y_new).shape[1]:
             return
+        assert y_new is not None
         a1 = self.plan.a1
         yd_new = a1[:, None, None] * (y_new - pred.ya) - pred.yda
         ydd_new = a1[:, None, None] * (yd_new - pred.yda) - pred.ydda
@@ -780,6 +786,7 @@ def fixed_step(
     acc.refine(plan.dt)
     best, best_t = {0: disp.best, 2: acc.best}, {0: disp.best_t, 2: acc.best_t}
     t_exit = plan.s_end / v
+    qt, qtd = cast(FloatArray, qt), cast(FloatArray, qtd)  # set by the loop
     free_vibration_tail(pb.ms, pb.zeta, qt, qtd, phi_obs, best, best_t, t_exit[:, None])
     return PeakResult(
         acceleration=best[2],
@@ -861,7 +868,7 @@ def _compiled_loop(
         _c(np.reshape(vs.cvec, (vs.P.size, b))),
         _c(np.reshape(vs.M_u, (n_u, b, b))),
         _c(np.reshape(vs.C_u, (n_u, b, b))),
-        -1 if units.max_body is None else int(units.body),
+        -1 if units.max_body is None else int(cast(int, units.body)),
         _c(vs.axle_positions),
         _c(phi_obs),
     )
