@@ -22,6 +22,16 @@ def test_ruff(args):
     assert r.returncode == 0, r.stdout + r.stderr
 
 
+def test_mypy():
+    """mypy on the package is clean (configuration in pyproject.toml: non-strict, the generated
+    code excluded; the incremental cache in the git-ignored .mypy_cache keeps reruns fast)."""
+    exe = shutil.which("mypy")
+    if exe is None:
+        pytest.skip("mypy is not installed (pip install '.[test]')")
+    r = subprocess.run([exe], cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+
+
 def test_derivations_build_check():
     """`python derivations/build.py --check` passes (generated code up to date)."""
     r = subprocess.run(
