@@ -16,15 +16,16 @@ import math
 import numbers as _numbers
 import os
 import stat
+import sys
 from os import PathLike
 from pathlib import Path
 from typing import Any
 
 from .errors import DataFileError, did_you_mean
 
-try:
+if sys.version_info >= (3, 11):
     import tomllib
-except ModuleNotFoundError:  # pragma: no cover - Python < 3.11
+else:  # pragma: no cover - Python < 3.11
     import tomli as tomllib
 
 __all__ = [

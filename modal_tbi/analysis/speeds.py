@@ -35,7 +35,7 @@ FREIGHT_SPEED_BAND_KMH = (40.0, 160.0)
 _BYTES_PER_VALUE = 24.0
 
 
-def _range_size(text: str, flag: str, a: float, b: float, st: float, example: str) -> int:
+def _range_size(text: str, flag: str, a: float, b: float, st: float, example: str) -> float:
     """Number of values of ``a:b:st`` (inclusive), refused beyond the resource limits."""
     n = grid_size(a, b, st)
     if not math.isfinite(n):

@@ -17,6 +17,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -26,6 +27,9 @@ from .._validate import fraction, positive
 from ..codes.en1991_2 import first_frequency_limits_hz, mode_cutoff_hz
 from ..errors import InvalidModelError, bad_value
 from ..modes import BeamChain, ModeSet, modes_of_chain
+
+if TYPE_CHECKING:  # every bridge type (the package's union; its modules import this one)
+    from . import Bridge as AnyBridge
 
 
 def _damping(value: float) -> float:
@@ -87,6 +91,12 @@ class ModalBridge:
 class ChainBridge(ModalBridge):
     """A bridge whose modes come from a segment chain (`chain()`): the Wittrick–Williams
     count and the segment-wise exact modes."""
+
+    if TYPE_CHECKING:  # given by each subclass (dataclass fields and a method)
+        name: str
+        damping_ratio: float
+
+        def chain(self) -> BeamChain: ...
 
     def frequencies_below(self, fmax: float) -> int:
         """Number of modes with f < fmax [Hz] (Wittrick–Williams count, exact)."""
@@ -261,10 +271,11 @@ def mode_resources(bridge: Bridge, n: int) -> tuple[float, float]:
     """
     if isinstance(bridge, SimplySupportedBeam):
         return _SS_BYTES_PER_MODE * n, float(n)
-    if hasattr(bridge, "fit_report"):  # a modal table: fitted once, at construction
-        return 8.0 * n * bridge.x.size * 4, float(n)
-    if hasattr(bridge, "decks") and not bridge.coupled:  # every deck computes n modes
-        parts = [mode_resources(d, n) for d in bridge.decks]
+    b: Any = bridge  # also a modal table or a span series (duck-typed below)
+    if hasattr(b, "fit_report"):  # a modal table: fitted once, at construction
+        return 8.0 * n * b.x.size * 4, float(n)
+    if hasattr(b, "decks") and not b.coupled:  # every deck computes n modes
+        parts = [mode_resources(d, n) for d in b.decks]
         return sum(p[0] for p in parts), sum(p[1] for p in parts)
     n_grid = max(2001.0, 40.0 * n + 1.0)
     n_seg = bridge.chain().n_seg
@@ -343,7 +354,7 @@ def _decks_en_count(bridge) -> int:
     )
 
 
-def en_mode_rule(bridge: Bridge) -> tuple[int, float]:
+def en_mode_rule(bridge: AnyBridge) -> tuple[int, float]:
     """(number of modes, cut-off [Hz]) of the EN 1991-2 rule max(30 Hz, 1.5 f1, f3)."""
     first = _cached_modes(bridge, 3, None)
     cutoff = _en_cutoff(bridge, first)
@@ -360,7 +371,7 @@ F1_LOW_FACTOR = 0.5
 F1_HIGH_FACTOR = 2.0
 
 
-def plausibility(bridge: Bridge, ms: ModeSet) -> list[str]:
+def plausibility(bridge: AnyBridge, ms: ModeSet) -> list[str]:
     """Messages for a bridge that is most likely given in wrong units (empty: plausible).
 
     - f1 below half the EN 1991-2 lower limit or above twice the upper limit for its span

@@ -23,9 +23,10 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import _json
 from .._validate import check_int, positive
@@ -76,7 +77,7 @@ KINDS = {"simply-supported": "SS", "continuous": "CB", "series": "SER"}
 
 
 def bridge_family(
-    spans: Sequence[float],
+    spans: Sequence[float] | np.ndarray,
     n_frequencies: int = 3,
     masses: Sequence[float] = (10_000.0, 20_000.0),
     bridge_type: str = "prestressed-concrete",
@@ -159,10 +160,10 @@ def _beam(spec: dict[str, Any]) -> SimplySupportedBeam | ContinuousBeam | SpanSe
     kind, n = spec.get("kind", "simply-supported"), int(spec.get("n_spans", 1))
     args = (spec["EI_Nm2"], spec["mass_kg_per_m"], spec["damping_percent"] / 100.0)
     if kind == "continuous":
-        return ContinuousBeam([spec["span_m"]] * n, *args, name=spec["name"])
+        return ContinuousBeam(cast(Any, [spec["span_m"]] * n), *args, name=spec["name"])
     deck = SimplySupportedBeam(spec["span_m"], *args, name=spec["name"])
     if kind == "series":
-        return SpanSeries([deck] * n, name=spec["name"])
+        return SpanSeries(cast(Any, [deck] * n), name=spec["name"])
     return deck
 
 
@@ -194,7 +195,7 @@ def erri_mode_count(bridge, n_spans: int = 1) -> int:
 def _curve_task(task: dict[str, Any]) -> dict[str, Any]:
     """One (bridge, train) calibration; runs in a worker."""
     spec, train_name = task["bridge"], task["train"]
-    train = load_train(train_name)
+    train = cast(Train, load_train(train_name))  # single trains (the calibration's)
     speeds = np.asarray(task["speeds"], dtype=float)
     beam = _beam(spec)
     n_modes = task.get("n_modes")
@@ -212,7 +213,7 @@ def _curve_task(task: dict[str, Any]) -> dict[str, Any]:
             n_modes=n_modes,
         )
     except InvalidModelError as exc:  # e.g. RB2 on an articulated train: record, go on
-        row = {k: None for k in FIELDS}
+        row: dict[str, Any] = {k: None for k in FIELDS}
         row.update(
             key=task["key"],
             bridge=spec["name"],
@@ -329,7 +330,7 @@ def damping_curve(
     bridges: Sequence[dict[str, Any]],
     trains: Sequence[str] = ("ICE2",),
     model: str = "SIM",
-    speeds: Sequence[float] | None = None,
+    speeds: ArrayLike | None = None,
     criterion: str = "highest-peak",
     n_modes: int | None = None,
     refine: bool = True,

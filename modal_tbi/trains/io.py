@@ -317,7 +317,14 @@ def _user_train(
     )
 
 
-TRAIN_KEYS = ("name", "source", "notes", "approximate", "axle_positions_m", "axle_loads_kN")
+TRAIN_KEYS: tuple[str, ...] = (
+    "name",
+    "source",
+    "notes",
+    "approximate",
+    "axle_positions_m",
+    "axle_loads_kN",
+)
 TRAIN_KEYS += ("vehicle", "category")
 """Top-level keys of a user train TOML file."""
 
