@@ -21,7 +21,7 @@ The package by layer, lowest first: a module imports only from the entries liste
 - ``bridges/``: single-span, continuous, series and FE-table bridges, influence lines, catalogue
 - ``trains/``: the train model, formation rules, freight trains, train files, the catalogue
 - ``excitation/``: track profiles r(x) and the irregularity the interaction solvers apply
-- ``solvers/``: exact moving forces and their peaks, the load-model registry, interaction solvers
+- ``solvers/``: exact moving forces and their peaks, the vehicle-model registry, interaction solvers
 - ``results/``: the result objects of the analyses and studies, with their writers
 - ``analysis/``: one passage, speed sweeps, bending moments and shears, refinement in speed
 - ``studies/``: many runs: damping fit and curve, span sweeps, screening, Monte Carlo, design check

@@ -20,7 +20,7 @@ below the grid maximum.  A bracket whose best speed ends at its end inside the s
 holds no maximum of its own (a shoulder without a hidden peak) and is dropped; at the range's
 ends the maximum may stay there.
 
-All brackets of one train and load model are evaluated together, one solver call per
+All brackets of one train and vehicle model are evaluated together, one solver call per
 iteration (the interaction models march all those speeds in one batch).
 """
 

@@ -14,10 +14,10 @@ from ..bridges import Bridge
 from ..errors import bad_value
 from ..excitation.track import NO_VEHICLE, as_irregularity, describe
 from ..results import Peak, RunInfo, TimeResponse
-from ..solvers.load_models import LoadModel, get_load_model
 from ..solvers.moving_forces import MAX_SAMPLES, solve_modal, time_history
 from ..solvers.peak_result import PeakResult
 from ..solvers.peaks import free_vibration_history, peaks
+from ..solvers.vehicle_models import VehicleModel, get_vehicle_model
 from ..trains import Train, TrainSet, load_train
 from ..units import KMH_PER_MS
 from .options import AnalysisOptions, resolve_options
@@ -94,7 +94,7 @@ def simulate(
         ``info.extra["warnings"]``.
     """
     o = resolve_options(options, option_fields, "simulate")
-    lm = get_load_model(model)
+    lm = get_vehicle_model(model)
     irr = as_irregularity(o.irregularity, o.lead_in)
     if (irr is not None or o.contact_stiffness is not None) and not lm.interaction:
         raise bad_value("model", model, NO_VEHICLE)
@@ -251,7 +251,7 @@ _TIME_ROWS = ("q", "qdd", "contact", "y", "ydd")
 
 
 def _simulate_tbi(
-    s: Setup, tr: Train, lm: LoadModel, v: FloatArray, o: AnalysisOptions, run: tuple
+    s: Setup, tr: Train, lm: VehicleModel, v: FloatArray, o: AnalysisOptions, run: tuple
 ) -> TimeResponse:
     """Interaction models: the coupled history (fixed-step or ivp) up to `t_end` (the bridge's
     exact free vibration after the last wheel leaves) and its peaks; `run` is (irregularity,

@@ -1,4 +1,4 @@
-"""The one dispatch from a load model to its solver: peaks per speed as a `PeakResult`.
+"""The one dispatch from a vehicle model to its solver: peaks per speed as a `PeakResult`.
 
 Moving forces use the exact closed form (`solvers.moving_forces` + `solvers.peaks`); the
 interaction models build their vehicle system from the load-model registry and run the coupled
@@ -17,10 +17,10 @@ from .. import _limits
 from ..excitation.track import Irregularity
 from ..solvers.interaction import CoupledProblem, fixed_step_sweep
 from ..solvers.interaction.contact import with_contact_spring
-from ..solvers.load_models import LoadModel
 from ..solvers.moving_forces import mf_resources, solve_modal
 from ..solvers.peak_result import PeakResult
 from ..solvers.peaks import PeakSearch, contributing_modes, peaks
+from ..solvers.vehicle_models import VehicleModel
 from ..trains import Train
 from .setup import Setup
 
@@ -54,7 +54,7 @@ def _contributing_modes(s: Setup):
 def coupled_problem(
     s: Setup,
     train: Train,
-    lm: LoadModel,
+    lm: VehicleModel,
     convective: bool,
     sim_wheel_mass: bool,
     irregularity: Irregularity | None = None,
@@ -114,7 +114,7 @@ def on_deck(pk: PeakResult, v: FloatArray, lead: float) -> PeakResult:
 def sweep_peaks(
     s: Setup,
     train: Train,
-    lm: LoadModel,
+    lm: VehicleModel,
     v: FloatArray,
     *,
     samples_per_period: float,
@@ -127,7 +127,7 @@ def sweep_peaks(
     irregularity: Irregularity | None = None,
     contact_stiffness: float | None = None,
 ) -> PeakResult:
-    """Peaks of `train` at the speeds `v` [m/s] under load model `lm` (interaction models:
+    """Peaks of `train` at the speeds `v` [m/s] under vehicle model `lm` (interaction models:
     the step in train position set by `v_ref`, default the lowest speed; see
     `fixed_step_sweep`; on the track profile `irregularity`, which moving forces ignore: a
     profile needs a vehicle)."""

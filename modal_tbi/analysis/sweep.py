@@ -1,4 +1,4 @@
-"""Speed sweeps: `sweep` (peak deck response per speed, train and load model)."""
+"""Speed sweeps: `sweep` (peak deck response per speed, train and vehicle model)."""
 
 from __future__ import annotations
 
@@ -21,9 +21,9 @@ from ..excitation.track import NO_VEHICLE, Irregularity, as_irregularity, descri
 from ..results import ModelSweep, RunInfo, SweepResult
 from ..solvers import _compiled as compiled_kernels
 from ..solvers.interaction.fixed_step import fixed_step_resources
-from ..solvers.load_models import LoadModel, get_load_model
 from ..solvers.moving_forces import mf_resources
 from ..solvers.peak_result import PeakResult
+from ..solvers.vehicle_models import VehicleModel, get_vehicle_model
 from ..trains import Train, TrainSet
 from ..units import KMH_PER_MS
 from . import refine as refine_
@@ -157,12 +157,12 @@ def sweep(
 
 def _models_and_profile(
     models, irregularity, lead_in, contact_stiffness=None
-) -> tuple[list[LoadModel], Irregularity | None]:
-    """The load models and the track profile of a sweep (a profile or a contact spring needs
+) -> tuple[list[VehicleModel], Irregularity | None]:
+    """The vehicle models and the track profile of a sweep (a profile or a contact spring needs
     a vehicle)."""
     if isinstance(models, str):
         raise bad_value("models", models, f"give a sequence of model names, e.g. [{models!r}]")
-    lms = [get_load_model(m) for m in models]
+    lms = [get_vehicle_model(m) for m in models]
     irr = as_irregularity(irregularity, lead_in)
     vehicle = irr is not None or contact_stiffness is not None
     if vehicle and not any(lm.interaction for lm in lms):
@@ -193,9 +193,9 @@ def _job(
     options: dict,
     threshold: float | None,
     step_check: bool,
-    job: tuple[LoadModel, Train],
+    job: tuple[VehicleModel, Train],
 ) -> tuple[PeakResult, list, list, int, dict | None]:
-    """One train under one load model: the grid's peaks, the contact-loss events, (when
+    """One train under one vehicle model: the grid's peaks, the contact-loss events, (when
     `threshold` is given) the refined maxima and the number of speeds that cost, and (an
     interaction model with `step_check`) the step-halving check (`_step_check`)."""
     lm, tr = job
@@ -217,7 +217,7 @@ def _job(
 STEP_CHECK_RTOL = 5e-3
 
 
-def _step_check(s: Setup, lm: LoadModel, tr: Train, v, pk: PeakResult, options: dict) -> dict:
+def _step_check(s: Setup, lm: VehicleModel, tr: Train, v, pk: PeakResult, options: dict) -> dict:
     """A posteriori step error: the lowest speed (the coarsest step in time, the step in
     train position being the same at every speed) and the speeds of the largest peaks rerun
     with half the step (in train position, hence in time); per speed the largest change of
@@ -244,7 +244,7 @@ def _step_check(s: Setup, lm: LoadModel, tr: Train, v, pk: PeakResult, options: 
 
 
 def _step_check_info(
-    lms: list[LoadModel], out: list, n_trains: int, spp: float, records: list[dict]
+    lms: list[VehicleModel], out: list, n_trains: int, spp: float, records: list[dict]
 ) -> dict:
     """``info.extra["step_check"]`` from the per-job checks, warning where a peak changes by
     more than `STEP_CHECK_RTOL` when the step is halved."""
@@ -325,8 +325,10 @@ def _with_contact(model: str, train: str, found: list, evaluations: list, events
     return out
 
 
-def _refine(s: Setup, lm: LoadModel, tr: Train, v, pk: PeakResult, options: dict, threshold: float):
-    """The refined local maxima of one train and load model (`refine.refine`) and the
+def _refine(
+    s: Setup, lm: VehicleModel, tr: Train, v, pk: PeakResult, options: dict, threshold: float
+):
+    """The refined local maxima of one train and vehicle model (`refine.refine`) and the
     evaluations made, on the sweep's speeds sorted ascending."""
     vs, first = np.unique(v, return_index=True)  # ascending; a repeated speed counts once
     grid = PeakResult(*(getattr(pk, q)[first] for q in _PEAK_FIELDS))
@@ -360,9 +362,9 @@ def _refine_info(out: list, threshold: float) -> dict:
 
 
 def _model_sweep(
-    lm: LoadModel, part: list[tuple[PeakResult, list, list, int, dict | None]]
+    lm: VehicleModel, part: list[tuple[PeakResult, list, list, int, dict | None]]
 ) -> tuple[ModelSweep, str]:
-    """Stack the per-train results of one load model: arrays (n_trains, n_obs, n_speeds)."""
+    """Stack the per-train results of one vehicle model: arrays (n_trains, n_obs, n_speeds)."""
     events = [e for _, ev, *_ in part for e in ev]
     pks = [pk for pk, *_ in part]
 
@@ -396,7 +398,7 @@ def _max_over_axles(pks: list[PeakResult]) -> FloatArray | None:
 
 def _check_resources(
     s: Setup,
-    lms: list[LoadModel],
+    lms: list[VehicleModel],
     trains: list[Train],
     v,
     n_workers: int,

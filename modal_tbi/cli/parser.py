@@ -16,7 +16,7 @@ from ..errors import InvalidModelError
 from ..excitation.io import SPECTRA
 from ..excitation.track import DEFAULT_LEAD_IN
 from ..modes.approach import DEFAULT_APPROACH_LENGTH, check_approach_length
-from ..solvers.load_models import MODELS
+from ..solvers.vehicle_models import MODELS
 from ..studies.damping_fit import CRITERIA
 from . import warmup
 
@@ -306,7 +306,7 @@ def _analysis_commands(sub) -> None:
     p.add_argument("bridge", help="catalogue name or bridge TOML file")
     p.add_argument("train", help="catalogue name, regular:N,d,P, or train TOML/CSV file")
     p.add_argument("--speed", type=float, required=True, metavar="KMH", help="speed [km/h]")
-    p.add_argument("--model", default="MF", help=f"load model: {', '.join(MODELS)}")
+    p.add_argument("--model", default="MF", help=f"vehicle model: {', '.join(MODELS)}")
     p.add_argument(
         "--method",
         default="fixed-step",
@@ -326,7 +326,7 @@ def _analysis_commands(sub) -> None:
     p.add_argument("train", help="catalogue name, regular:N,d,P, or train TOML/CSV file")
     p.add_argument("--speeds", required=True, metavar="START:STOP:STEP", help="speeds [km/h]")
     p.add_argument(
-        "--models", default="MF", help=f"comma-separated load models: {','.join(MODELS)}"
+        "--models", default="MF", help=f"comma-separated vehicle models: {','.join(MODELS)}"
     )
     p.add_argument(
         "--refine",
@@ -458,7 +458,7 @@ def _batch_commands(sub) -> None:
     _no_refine_arg(p)
     p = _batch_command(sub, "span-sweep", "peak response per span and model (ERRI style)")
     p.add_argument("--train", default="ICE2", help="catalogue train or train file")
-    p.add_argument("--models", default="MF,SIM", help="comma-separated load models")
+    p.add_argument("--models", default="MF,SIM", help="comma-separated vehicle models")
     p.add_argument("--mass", type=float, default=15000.0, help="mass per length [kg/m]")
 
 

@@ -21,7 +21,7 @@ COMPILE_NOTE = (
 )
 
 #: the small real runs that compile every kernel kind:
-#: (what, bridge, train, speeds in km/h, load model)
+#: (what, bridge, train, speeds in km/h, vehicle model)
 RUNS = (
     ("moving-force kernels", "erri-d214-10m", "HSLM-A1", "140:160:10", "MF"),
     ("interaction kernels", "erri-d214-10m", "ICE2", "150:160:10", "RB2"),

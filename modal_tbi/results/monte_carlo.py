@@ -30,7 +30,7 @@ QUANTITIES = {
 
 @dataclass(frozen=True, eq=False)
 class MonteCarloResult:
-    """Peaks of one train and load model over N random track profiles and the speeds.
+    """Peaks of one train and vehicle model over N random track profiles and the speeds.
 
     Attributes
     ----------

@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 
 from .. import _json
 from ..errors import InvalidModelError, MissingDependencyError
-from ..solvers.load_models import LOAD_MODELS
+from ..solvers.vehicle_models import VEHICLE_MODELS
 from ..units import KMH_PER_MS, QUANTITIES
 
 FloatArray = NDArray[np.float64]
@@ -349,7 +349,7 @@ class TimeResponse:
 
 @dataclass(frozen=True, eq=False)
 class ModelSweep:
-    """Peaks of one load model over a speed sweep.
+    """Peaks of one vehicle model over a speed sweep.
 
     Attributes
     ----------
@@ -398,7 +398,7 @@ class SweepResult:
     x_obs : ndarray, shape (n_obs,)
         Output points [m].
     results : dict of str to ModelSweep
-        Per load model.
+        Per vehicle model.
     info : RunInfo
     """
 
@@ -822,7 +822,7 @@ def _kmh(speed: float) -> float:
 
 def _is_interaction(model: str) -> bool:
     """True for the interaction models of the load-model registry (they report contact)."""
-    lm = LOAD_MODELS.get(model)
+    lm = VEHICLE_MODELS.get(model)
     return lm is not None and lm.interaction
 
 

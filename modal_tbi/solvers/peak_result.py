@@ -1,6 +1,6 @@
 """`PeakResult`: the one result type of every solver (moving forces, fixed-step and ivp
 interaction): peaks and their times per speed and output point, plus the interaction outputs
-(contact ratio, car-body acceleration) where the load model has them.
+(contact ratio, car-body acceleration) where the vehicle model has them.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ FloatArray = NDArray[np.float64]
 
 @dataclass(frozen=True, eq=False)
 class PeakResult:
-    """Peaks of one load model over a set of speeds: the result type of every solver.
+    """Peaks of one vehicle model over a set of speeds: the result type of every solver.
 
     Attributes
     ----------

@@ -56,7 +56,7 @@ from ..codes import en1990_a2 as a2
 from ..codes import en1991_2 as ec
 from ..errors import SpeedRangeEdgeWarning, bad_value
 from ..results.design import CheckItem, CheckResult
-from ..solvers.load_models import TBI_MODELS
+from ..solvers.vehicle_models import TBI_MODELS
 from ..trains import Train, TrainSet, hslm_a_set, load_train
 from ..trains.formations import hslm_b_family
 from ..units import KMH, KMH_PER_MS

@@ -34,7 +34,7 @@ from ..analysis.speeds import default_speeds
 from ..bridges import ContinuousBeam, SimplySupportedBeam, SpanSeries
 from ..codes import en1991_2 as ec
 from ..errors import InvalidModelError, MissingDependencyError, bad_value
-from ..solvers.load_models import get_load_model
+from ..solvers.vehicle_models import get_vehicle_model
 from ..trains import Train, characteristic_length, load_train
 from .damping_fit import CRITERIA, _interaction_model, fit_additional_damping
 from .runner import data_digest, run_tasks, task_key
@@ -379,7 +379,7 @@ def damping_curve(
     for name, tr in zip(trains, loaded, strict=True):
         if not isinstance(tr, Train):
             raise bad_value("trains", name, "give single trains (list the trains of a set)")
-        get_load_model(model).build(tr)  # a train the model cannot represent: one error now
+        get_vehicle_model(model).build(tr)  # a train the model cannot represent: one error now
     train_data = {i: data_digest(tr) for i, tr in enumerate(loaded)}
     tasks = []
     for b in bridges:

@@ -38,7 +38,7 @@ from ..analysis.speeds import default_speeds
 from ..bridges import Bridge, load_bridge
 from ..errors import bad_value
 from ..results import SweepResult
-from ..solvers.load_models import TBI_MODELS, get_load_model
+from ..solvers.vehicle_models import TBI_MODELS, get_vehicle_model
 from ..trains import Train, TrainSet, characteristic_length, load_train
 from ..units import KMH_PER_MS
 from .runner import gathered_warnings
@@ -383,7 +383,7 @@ def _band_inputs(bridge, train, speeds, criterion) -> tuple[Bridge, Train, Float
 
 def _interaction_model(model) -> str:
     """The checked name of the interaction model (MF is the one being calibrated)."""
-    lm = get_load_model(model)
+    lm = get_vehicle_model(model)
     if not lm.interaction:
         raise bad_value(
             "model",

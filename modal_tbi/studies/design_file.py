@@ -22,7 +22,7 @@ from ..analysis.speeds import parse_speeds
 from ..bridges import catalogue_bridges
 from ..codes.erri_d214 import SPEED_BAND_KMH
 from ..errors import DataFileError, InvalidModelError, bad_value, did_you_mean
-from ..solvers.load_models import MODELS
+from ..solvers.vehicle_models import MODELS
 from ..trains import CATALOGUE_NAMES
 
 FloatArray = NDArray[np.float64]

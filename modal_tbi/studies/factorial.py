@@ -1,5 +1,5 @@
 """Factorial screening of train–bridge systems: factors on the bridge, the train, its vehicle
-data and the load model; the response is the maximum over a speed range (or the TBI reduction).
+data and the vehicle model; the response is the maximum over a speed range (or the TBI reduction).
 
 The designs, effects and Lenth's method are in `modal_tbi.stats.doe`; this module builds the
 variant systems of a design, runs them through `studies.runner.run_tasks` and collects the
@@ -78,7 +78,7 @@ def _apply(task: dict) -> dict:
     """One run of a screening design (in a worker): build the variant, sweep, respond.
 
     The row holds the response (``value``), the speed of the maximum, whether it sits at the
-    edge of the range, and the contact record of the run's load model: ``contact_loss`` (a
+    edge of the range, and the contact record of the run's vehicle model: ``contact_loss`` (a
     tensile wheel-rail force at some speed; always False for MF) and ``min_contact_ratio``
     (minimum contact force / static axle load over the speeds; None for MF)."""
     # (the bridge and train types vary with the settings: replaced field by field below)
@@ -169,7 +169,7 @@ class ScreeningResult:
     critical_speeds : ndarray, shape (n_runs,)
         Speed of each run's maximum [m/s].
     contact_loss : ndarray of bool, shape (n_runs,), or None
-        True where the run's load model lost wheel-rail contact (a tensile contact force) at
+        True where the run's vehicle model lost wheel-rail contact (a tensile contact force) at
         some speed: its response there is invalid.  False for MF runs (no contact model);
         None when not recorded.
     min_contact_ratio : ndarray, shape (n_runs,), or None

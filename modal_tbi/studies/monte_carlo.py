@@ -40,7 +40,7 @@ from ..excitation.profiles import random_profile
 from ..excitation.track import DEFAULT_LEAD_IN, Irregularity
 from ..modes.approach import DEFAULT_APPROACH_LENGTH
 from ..results.monte_carlo import MonteCarloResult
-from ..solvers.load_models import get_load_model
+from ..solvers.vehicle_models import get_vehicle_model
 from ..trains import Train, TrainSet, load_train
 from .runner import data_digest, reissue_warnings, run_tasks, task_key
 
@@ -98,7 +98,7 @@ _STUDY_FIELDS = tuple(f.name for f in dataclasses.fields(MonteCarloOptions))
 
 
 def _check_options(model: str, spectrum: str, n_realisations: int, seed: int):
-    lm = get_load_model(model)
+    lm = get_vehicle_model(model)
     if not lm.interaction:
         raise bad_value(
             "model", model, "a track profile needs a vehicle: use MM, QC, SIM, RB1, RB2"

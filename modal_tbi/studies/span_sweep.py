@@ -1,5 +1,5 @@
 """ERRI-style span sweeps: one bridge per span (simply supported, or a continuous beam or a
-series of `n_spans` such spans), peaks per load model.
+series of `n_spans` such spans), peaks per vehicle model.
 
 f1 of each span is the geometric mean of the EN 1991-2 first-frequency limits and the damping
 the EN lower bound of the bridge type; the rows hold the peaks over the speed band and the
@@ -23,7 +23,7 @@ from ..analysis import sweep
 from ..analysis.speeds import default_speeds
 from ..codes import en1991_2 as ec
 from ..errors import bad_value
-from ..solvers.load_models import get_load_model
+from ..solvers.vehicle_models import get_vehicle_model
 from ..trains import load_train
 from ..units import KMH_PER_MS
 from .damping_curve import KINDS, _beam
@@ -81,7 +81,7 @@ def span_sweep(
             }
         )
     v = default_speeds([train]) if speeds is None else np.asarray(speeds, dtype=float)
-    models = [get_load_model(m).name for m in models]  # unknown names: before any work
+    models = [get_vehicle_model(m).name for m in models]  # unknown names: before any work
     if not models:
         raise bad_value("models", [], "give at least one model, e.g. MF,SIM")
     train_data = data_digest(load_train(train))  # the train's data, not only its name

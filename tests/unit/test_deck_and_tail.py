@@ -189,10 +189,10 @@ def test_interaction_history_continues_after_exit(method, train, model):
 
 def _raw_history(method, train, model, n_modes=2, speed=250 * KMH):
     from modal_tbi.analysis.solve import coupled_problem
-    from modal_tbi.solvers.load_models import get_load_model
+    from modal_tbi.solvers.vehicle_models import get_vehicle_model
 
     s = setup("erri-d214-10m", mt.AnalysisOptions(n_modes=n_modes))
-    pb = coupled_problem(s, load_train(train), get_load_model(model), True, True)
+    pb = coupled_problem(s, load_train(train), get_vehicle_model(model), True, True)
     if method == "ivp":
         return pb.ivp(speed, s.phi_obs).history
     return pb.fixed_step(np.array([speed]), s.phi_obs, steps_per_period=10.0, record=True).history

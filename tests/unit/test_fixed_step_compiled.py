@@ -16,7 +16,7 @@ import pytest
 import modal_tbi as mt
 from modal_tbi.errors import SolverError
 from modal_tbi.solvers.interaction import CoupledProblem, fixed_step
-from modal_tbi.solvers.load_models import build_vehicle_system
+from modal_tbi.solvers.vehicle_models import build_vehicle_system
 
 pytest.importorskip("numba")
 

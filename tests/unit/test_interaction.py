@@ -17,9 +17,9 @@ import pytest
 
 import modal_tbi as mt
 from modal_tbi.solvers.interaction import CoupledProblem, PeakResult, fixed_step, foh_coefficients
-from modal_tbi.solvers.load_models import build_vehicle_system
 from modal_tbi.solvers.moving_forces import solve_modal, time_history
 from modal_tbi.solvers.peaks import peaks
+from modal_tbi.solvers.vehicle_models import build_vehicle_system
 
 BRIDGE, TRAIN = "erri-d214-10m", "ICE2"
 

@@ -21,8 +21,8 @@ from modal_tbi.analysis.solve import coupled_problem
 from modal_tbi.analysis.sweep import _check_resources
 from modal_tbi.bridges.beams import mode_resources
 from modal_tbi.solvers.interaction.fixed_step import fixed_step, fixed_step_resources
-from modal_tbi.solvers.load_models import get_load_model
 from modal_tbi.solvers.moving_forces import mf_resources, solve_modal
+from modal_tbi.solvers.vehicle_models import get_vehicle_model
 from modal_tbi.trains.formations import AXLE_BYTES, regular_train
 
 KMH = mt.units.KMH
@@ -192,7 +192,7 @@ def test_sweep_estimate_counts_the_concurrent_trains():
     trains = list(mt.load_train("HSLM-A").trains)
     v = np.arange(100, 400, 0.02) * KMH
     per = sorted(mf_resources(s.modes, t.axle_positions.size, v.size, 1)[0] for t in trains)
-    lm = [get_load_model("MF")]
+    lm = [get_vehicle_model("MF")]
     between = (per[-1] + sum(per[-4:])) / 2 / GIB  # above one train, below four
     _check_resources(s, lm, trains, v, 1, 10.0, Limits(memory_gib=between), (True, True))
     with pytest.raises(mt.InvalidModelError, match="n_speeds=15000"):
@@ -230,7 +230,7 @@ def test_huge_steps_per_period_refused_before_allocation():
 
 def test_fixed_step_work_limit_and_just_below():
     s = setup("erri-d214-10m", mt.AnalysisOptions(n_modes=3))
-    pb = coupled_problem(s, short_ice2(2), get_load_model("SIM"), True, True)
+    pb = coupled_problem(s, short_ice2(2), get_vehicle_model("SIM"), True, True)
     v = np.array([70.0, 80.0])
     _, ev, _ = fixed_step_resources(pb, v, 1, 10.0)
     fixed_step(pb, v, s.phi_obs, limits=Limits(evaluations=ev * 1.01))
@@ -249,7 +249,7 @@ def test_fixed_step_memory_estimate_follows_the_allocation(bridge, n_v, record):
     numpy path (the compiled kernels allocate less, outside tracemalloc's view: the estimate
     is an upper bound there)."""
     s = setup(bridge, mt.AnalysisOptions())
-    pb = coupled_problem(s, short_ice2(), get_load_model("SIM"), True, True)
+    pb = coupled_problem(s, short_ice2(), get_vehicle_model("SIM"), True, True)
     v = np.linspace(150, 350, n_v) * KMH
     est = fixed_step_resources(pb, v, 1, 10.0, record=record)[0]
     tracemalloc.start()
@@ -285,7 +285,7 @@ def test_usual_requests_are_within_the_limits(bridge, train, speeds_kmh, models,
         mt.AnalysisOptions(n_modes=options.get("n_modes"), deck_max=options.get("deck_max", False)),
     )
     trains = list(mt.load_train(train).trains) if train == "HSLM-A" else [mt.load_train(train)]
-    lms = [get_load_model(m) for m in models]
+    lms = [get_vehicle_model(m) for m in models]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         _check_resources(s, lms, trains, speeds_kmh * KMH, 4, 10.0, Limits(), (True, True))

@@ -103,7 +103,7 @@ def test_a_random_profile_shorter_than_the_run_warns():
     wavelength): 50 waves over 1-80 m repeat every ~51 m, less than a train's run."""
     from modal_tbi.errors import PlausibilityWarning
     from modal_tbi.solvers.interaction import CoupledProblem
-    from modal_tbi.solvers.load_models import build_vehicle_system
+    from modal_tbi.solvers.vehicle_models import build_vehicle_system
 
     prof = random_profile(german_spectrum("low"), (1.0, 80.0), 50, seed=0)
     assert prof.period == pytest.approx(2 * np.pi / (prof.omega[1] - prof.omega[0]))
@@ -115,7 +115,7 @@ def test_a_random_profile_shorter_than_the_run_warns():
 
 def test_contact_spring_needs_a_wheel_mass_and_a_vehicle():
     from modal_tbi.solvers.interaction.contact import with_contact_spring
-    from modal_tbi.solvers.load_models import build_vehicle_system
+    from modal_tbi.solvers.vehicle_models import build_vehicle_system
 
     vs = build_vehicle_system(mt.trains.yang_wu_vehicle(), "QC")  # no unsprung mass
     with pytest.raises(mt.InvalidModelError, match="no wheel mass"):

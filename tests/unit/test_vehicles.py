@@ -1,4 +1,4 @@
-"""Unit tests (T1) of the load-model registry (`solvers.load_models`) and the vehicle systems
+"""Unit tests (T1) of the load-model registry (`solvers.vehicle_models`) and the vehicle systems
 (`solvers.interaction.vehicles`), built from catalogue and hand-made trains.
 
 Mechanical checks use rigid-body motions: a vehicle moved as a rigid body (all wheels and the
@@ -17,12 +17,12 @@ import pytest
 import modal_tbi as mt
 from modal_tbi.errors import InvalidModelError
 from modal_tbi.solvers.interaction.vehicles import TWO_LAYER_FIELDS, VehicleSystem
-from modal_tbi.solvers.load_models import (
-    LOAD_MODELS,
+from modal_tbi.solvers.vehicle_models import (
     MODELS,
     TBI_MODELS,
+    VEHICLE_MODELS,
     build_vehicle_system,
-    get_load_model,
+    get_vehicle_model,
 )
 from modal_tbi.trains import Train, Vehicle, VehicleData
 
@@ -85,20 +85,20 @@ def test_registry_lists_the_six_models():
     """The registry holds exactly MF, MM, QC, SIM, RB1, RB2, in that order; MF alone is not an
     interaction model, and the interaction models are the rest."""
     assert MODELS == ("MF", "MM", "QC", "SIM", "RB1", "RB2")
-    assert tuple(LOAD_MODELS) == MODELS
+    assert tuple(VEHICLE_MODELS) == MODELS
     assert TBI_MODELS == MODELS[1:]
-    assert [LOAD_MODELS[m].interaction for m in MODELS] == [False] + [True] * 5
-    assert all(LOAD_MODELS[m].name == m for m in MODELS)
+    assert [VEHICLE_MODELS[m].interaction for m in MODELS] == [False] + [True] * 5
+    assert all(VEHICLE_MODELS[m].name == m for m in MODELS)
 
 
 def test_get_load_model_is_case_insensitive_and_lists_names_when_unknown():
     """Lookup ignores case and surrounding blanks and returns the registry entry itself; an
     unknown name is an InvalidModelError quoting it and listing every model."""
-    assert get_load_model("rb2") is LOAD_MODELS["RB2"]
-    assert get_load_model(" Sim ") is LOAD_MODELS["SIM"]
-    assert get_load_model("mf") is LOAD_MODELS["MF"]
+    assert get_vehicle_model("rb2") is VEHICLE_MODELS["RB2"]
+    assert get_vehicle_model(" Sim ") is VEHICLE_MODELS["SIM"]
+    assert get_vehicle_model("mf") is VEHICLE_MODELS["MF"]
     with pytest.raises(InvalidModelError) as err:
-        get_load_model("RB3")
+        get_vehicle_model("RB3")
     msg = str(err.value)
     assert "'RB3'" in msg and all(m in msg for m in MODELS)
 
@@ -108,13 +108,13 @@ def test_mf_has_no_vehicle_system(ice2):
     with pytest.raises(InvalidModelError, match="not an interaction model"):
         build_vehicle_system(ice2, "MF")
     with pytest.raises(InvalidModelError, match="not an interaction model"):
-        LOAD_MODELS["MF"].build(ice2)
+        VEHICLE_MODELS["MF"].build(ice2)
 
 
 def test_body_dof_declared_by_outputs():
     """Models reporting car-body acceleration (QC, RB1, RB2) report unit DOF 0; MM, SIM and MF
     report none."""
-    assert {m: LOAD_MODELS[m].body_dof for m in MODELS} == {
+    assert {m: VEHICLE_MODELS[m].body_dof for m in MODELS} == {
         "MF": None,
         "MM": None,
         "QC": 0,
@@ -292,16 +292,16 @@ def test_sim_wheel_mass_switch(ice2):
 # What each model needs
 # ---------------------------------------------------------------------------------------------
 
-_NEEDS = [(m, i) for m in TBI_MODELS for i in range(len(LOAD_MODELS[m].needs))]
+_NEEDS = [(m, i) for m in TBI_MODELS for i in range(len(VEHICLE_MODELS[m].needs))]
 
 
 @pytest.mark.parametrize(("model", "alt"), _NEEDS, ids=[f"{m}-{i}" for m, i in _NEEDS])
 def test_each_declared_field_set_is_enough_and_necessary(model, alt):
-    """`LoadModel.needs` is true: a vehicle holding exactly one of the declared field sets
+    """`VehicleModel.needs` is true: a vehicle holding exactly one of the declared field sets
     builds, with the documented unit size; removing any one field of that set is an
     InvalidModelError naming the vehicle and the train (and, for models with a single field
     set, the missing field). Guards the registry against drifting from the builders."""
-    fields = LOAD_MODELS[model].needs[alt]
+    fields = VEHICLE_MODELS[model].needs[alt]
     vs = build_vehicle_system(_car(fields), model)
     b, per_vehicle, _ = STRUCTURE[model]
     assert vs.b == b and vs.n_units == per_vehicle
@@ -311,7 +311,7 @@ def test_each_declared_field_set_is_enough_and_necessary(model, alt):
             build_vehicle_system(_car(rest, name="coach 7"), model)
         msg = str(err.value)
         assert "coach 7" in msg and "'test'" in msg
-        if len(LOAD_MODELS[model].needs) == 1:
+        if len(VEHICLE_MODELS[model].needs) == 1:
             assert f in msg
 
 

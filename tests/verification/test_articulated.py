@@ -15,7 +15,7 @@ import pytest
 import scipy.linalg
 
 import modal_tbi as mt
-from modal_tbi.solvers.load_models import build_vehicle_system
+from modal_tbi.solvers.vehicle_models import build_vehicle_system
 
 pytestmark = pytest.mark.filterwarnings("ignore::modal_tbi.errors.AccuracyWarning")
 

@@ -15,7 +15,7 @@ from modal_tbi.excitation.profiles import Sinusoid
 from modal_tbi.excitation.track import Irregularity
 from modal_tbi.solvers.interaction import CoupledProblem, fixed_step
 from modal_tbi.solvers.interaction.contact import hertz_stiffness, with_contact_spring
-from modal_tbi.solvers.load_models import build_vehicle_system
+from modal_tbi.solvers.vehicle_models import build_vehicle_system
 from modal_tbi.units import G
 from tests.references.quarter_car import C_S, K_S, M_S, M_U
 from tests.references.quarter_car import quarter_car as _quarter_car

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import modal_tbi as mt
-from modal_tbi.solvers.load_models import build_vehicle_system
+from modal_tbi.solvers.vehicle_models import build_vehicle_system
 from modal_tbi.trains.freight import wagon_names, wagon_spec
 
 pytestmark = pytest.mark.filterwarnings("ignore::modal_tbi.errors.AccuracyWarning")

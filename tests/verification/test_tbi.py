@@ -10,7 +10,7 @@ import pytest
 
 import modal_tbi as mt
 from modal_tbi.solvers.interaction.vehicles import rb2_car_frequencies
-from modal_tbi.solvers.load_models import build_vehicle_system
+from modal_tbi.solvers.vehicle_models import build_vehicle_system
 
 
 def short_ice2(n: int = 3) -> mt.Train:

@@ -16,7 +16,7 @@ from modal_tbi.excitation.profiles import CosineDip
 from modal_tbi.excitation.track import Irregularity
 from modal_tbi.solvers.interaction import CoupledProblem, fixed_step
 from modal_tbi.solvers.interaction.contact import with_contact_spring
-from modal_tbi.solvers.load_models import build_vehicle_system
+from modal_tbi.solvers.vehicle_models import build_vehicle_system
 from modal_tbi.units import G
 from tests.references.quarter_car import M_S, M_U, quarter_car, rigid_deck
 

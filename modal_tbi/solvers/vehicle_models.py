@@ -1,8 +1,8 @@
-"""The one registry of load models: moving forces and the interaction models.
+"""The one registry of vehicle models: moving forces and the interaction models.
 
-Each `LoadModel` declares what it needs from a train (vehicle data fields), what it outputs
+Each `VehicleModel` declares what it needs from a train (vehicle data fields), what it outputs
 (besides the deck response) and how its vehicle system is built; the analyses dispatch on it in
-one place (`modal_tbi.analysis`).  A new load model is one entry here (and its builder).
+one place (`modal_tbi.analysis`).  A new vehicle model is one entry here (and its builder).
 
 ==========  ====================================================  =============================
 model       vehicle data needed                                   outputs besides the deck
@@ -26,15 +26,15 @@ from ..trains import Train
 from .interaction.vehicles import TWO_LAYER_FIELDS, VEHICLE_BUILDERS, VehicleSystem, assemble
 
 __all__ = [
-    "LOAD_MODELS",
+    "VEHICLE_MODELS",
     "MODELS",
     "TBI_MODELS",
-    "LoadModel",
+    "VehicleModel",
     "build_vehicle_system",
-    "get_load_model",
+    "get_vehicle_model",
 ]
 
-#: output names a load model may declare (besides the deck displacement and acceleration)
+#: output names a vehicle model may declare (besides the deck displacement and acceleration)
 CONTACT_FORCES = "contact_forces"
 BODY_ACCELERATION = "car_body_acceleration"
 
@@ -43,8 +43,8 @@ _PRIMARY = ("bogie_mass", "wheelset_mass", "primary_stiffness", "primary_damping
 
 
 @dataclass(frozen=True)
-class LoadModel:
-    """One load model.
+class VehicleModel:
+    """One vehicle model.
 
     Attributes
     ----------
@@ -84,26 +84,28 @@ class LoadModel:
 _TBI = (CONTACT_FORCES,)
 _TBI_BODY = (CONTACT_FORCES, BODY_ACCELERATION)
 
-LOAD_MODELS: dict[str, LoadModel] = {
+VEHICLE_MODELS: dict[str, VehicleModel] = {
     m.name: m
     for m in (
-        LoadModel("MF", "moving forces (exact closed-form modal solution)", False),
-        LoadModel("MM", "moving masses (wheelsets on the deck)", True, (("wheelset_mass",),), _TBI),
-        LoadModel(
+        VehicleModel("MF", "moving forces (exact closed-form modal solution)", False),
+        VehicleModel(
+            "MM", "moving masses (wheelsets on the deck)", True, (("wheelset_mass",),), _TBI
+        ),
+        VehicleModel(
             "QC",
             "quarter car per axle (sprung mass on a suspension above the wheelset)",
             True,
             (_SINGLE_LAYER[:1] + _SINGLE_LAYER[2:3], TWO_LAYER_FIELDS[:1] + _PRIMARY),
             _TBI_BODY,
         ),
-        LoadModel(
+        VehicleModel(
             "SIM",
             "ERRI D214 simplified interaction model (half bogie on the primary suspension)",
             True,
             (_PRIMARY,),
             _TBI,
         ),
-        LoadModel(
+        VehicleModel(
             "RB1",
             "rigid car body (bounce, pitch) on one suspension layer",
             True,
@@ -113,7 +115,7 @@ LOAD_MODELS: dict[str, LoadModel] = {
             ),
             _TBI_BODY,
         ),
-        LoadModel(
+        VehicleModel(
             "RB2",
             "rigid car body on two bogies on four wheelsets (two suspension layers)",
             True,
@@ -123,15 +125,15 @@ LOAD_MODELS: dict[str, LoadModel] = {
     )
 }
 
-MODELS: tuple[str, ...] = tuple(LOAD_MODELS)
-TBI_MODELS: tuple[str, ...] = tuple(m for m, lm in LOAD_MODELS.items() if lm.interaction)
+MODELS: tuple[str, ...] = tuple(VEHICLE_MODELS)
+TBI_MODELS: tuple[str, ...] = tuple(m for m, lm in VEHICLE_MODELS.items() if lm.interaction)
 
 
-def get_load_model(model: str) -> LoadModel:
+def get_vehicle_model(model: str) -> VehicleModel:
     """The registry entry of `model` (case-insensitive), or a one-line error listing them."""
     key = str(model).strip().upper()
-    if key in LOAD_MODELS:
-        return LOAD_MODELS[key]
+    if key in VEHICLE_MODELS:
+        return VEHICLE_MODELS[key]
     raise InvalidModelError(f"model={model!r} is unknown: use one of {', '.join(MODELS)}")
 
 
@@ -144,7 +146,7 @@ def build_vehicle_system(train: Train, model: str, *, sim_wheel_mass: bool = Tru
         If `model` is not an interaction model, or a vehicle lacks the data it needs (the
         message lists them), or (RB1, RB2) a vehicle has the wrong number of axles.
     """
-    lm = get_load_model(model)
+    lm = get_vehicle_model(model)
     if not lm.interaction:
         raise InvalidModelError(f"model={model!r} is not an interaction model: use {TBI_MODELS}")
     return lm.build(train, sim_wheel_mass=sim_wheel_mass)
