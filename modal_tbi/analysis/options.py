@@ -34,7 +34,13 @@ if TYPE_CHECKING:
     from ..excitation.profiles import Profile
     from ..excitation.track import Irregularity
 
-__all__ = ["AnalysisOptions", "TBI_METHODS", "resolve_options", "check_mode_selection"]
+__all__ = [
+    "AnalysisOptions",
+    "TBI_METHODS",
+    "check_mode_selection",
+    "resolve_options",
+    "split_options",
+]
 
 #: methods of the interaction models: the fast fixed-step path and the solve_ivp reference
 TBI_METHODS = ("fixed-step", "ivp")
@@ -231,6 +237,29 @@ def resolve_options(
     if options is None:
         return AnalysisOptions(**overrides)
     return dataclasses.replace(options, **overrides)
+
+
+def split_options(
+    own: Any,
+    own_class: type[Any],
+    parameter: str,
+    options: AnalysisOptions | None,
+    fields: Mapping[str, Any],
+    where: str,
+    default: AnalysisOptions | None = None,
+) -> tuple[Any, AnalysisOptions]:
+    """A study's own settings (`own`, the `parameter` of function `where`: an `own_class`
+    dataclass or None) and its `AnalysisOptions` (`options`, or `default`), each with the
+    keyword `fields` routed to it by name (`check`'s `CheckOptions`, `monte_carlo`'s
+    `MonteCarloOptions`)."""
+    names = {f.name for f in dataclasses.fields(own_class)}
+    mine = {k: v for k, v in fields.items() if k in names}
+    rest = {k: v for k, v in fields.items() if k not in names}
+    obj: Any = own if own is not None else own_class()
+    if not isinstance(obj, own_class):
+        raise bad_value(parameter, type(obj).__name__, f"give a {own_class.__name__}(...) or None")
+    obj = dataclasses.replace(obj, **mine) if mine else obj
+    return obj, resolve_options(default if options is None else options, rest, where)
 
 
 def check_mode_selection(n_modes: Any, fmax: Any) -> None:

@@ -42,7 +42,7 @@ from .._validate import boolean, fraction, positive
 from .._version import __version__
 from ..analysis import load_effects, sweep
 from ..analysis.load_effects import lm71_static
-from ..analysis.options import AnalysisOptions, resolve_options
+from ..analysis.options import AnalysisOptions, split_options
 from ..analysis.setup import MAX_PLAUSIBLE_SPEED, check_positions
 from ..bridges import (
     Bridge,
@@ -169,7 +169,6 @@ class CheckOptions:
         object.__setattr__(self, "force_dynamic", boolean("force_dynamic", self.force_dynamic))
 
 
-_CHECK_FIELDS = tuple(f.name for f in dataclasses.fields(CheckOptions))
 #: the analysis settings the check takes (the rest follow EN 1991-2: modes, output points)
 _ANALYSIS_FIELDS = ("refine", "workers")
 #: the check refines every maximum in speed unless told not to
@@ -179,13 +178,7 @@ CHECK_ANALYSIS = AnalysisOptions(refine=True)
 def _check_inputs(design, options, fields) -> tuple[CheckOptions, AnalysisOptions]:
     """The design inputs and the analysis settings of a check, keyword `fields` routed by
     name; analysis settings the check does not take are refused."""
-    mine = {k: v for k, v in fields.items() if k in _CHECK_FIELDS}
-    rest = {k: v for k, v in fields.items() if k not in _CHECK_FIELDS}
-    d = design if design is not None else CheckOptions()
-    if not isinstance(d, CheckOptions):
-        raise bad_value("design", type(d).__name__, "give a CheckOptions(...) or None")
-    d = dataclasses.replace(d, **mine) if mine else d
-    o = resolve_options(CHECK_ANALYSIS if options is None else options, rest, "check")
+    d, o = split_options(design, CheckOptions, "design", options, fields, "check", CHECK_ANALYSIS)
     for f in dataclasses.fields(AnalysisOptions):
         if f.name not in _ANALYSIS_FIELDS and getattr(o, f.name) != getattr(CHECK_ANALYSIS, f.name):
             raise bad_value(

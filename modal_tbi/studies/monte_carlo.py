@@ -19,7 +19,6 @@ first mode).
 
 from __future__ import annotations
 
-import dataclasses
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,7 +29,7 @@ from numpy.typing import ArrayLike
 
 from .._validate import check_int, positive
 from ..analysis import sweep
-from ..analysis.options import AnalysisOptions, resolve_options
+from ..analysis.options import AnalysisOptions, split_options
 from ..analysis.setup import check_speeds, setup
 from ..bridges import Bridge, SpanSeries, load_bridge
 from ..codes import en1991_2 as ec
@@ -94,9 +93,6 @@ class MonteCarloOptions:
                 raise bad_value(name, value, "give a probability 0 < p < 1, e.g. 0.95")
 
 
-_STUDY_FIELDS = tuple(f.name for f in dataclasses.fields(MonteCarloOptions))
-
-
 def _check_options(model: str, spectrum: str, n_realisations: int, seed: int):
     lm = get_vehicle_model(model)
     if not lm.interaction:
@@ -111,13 +107,7 @@ def _check_options(model: str, spectrum: str, n_realisations: int, seed: int):
 
 def _split(study, options, fields) -> tuple[MonteCarloOptions, AnalysisOptions]:
     """The study's and the analysis's settings, the keyword `fields` routed by name."""
-    mine = {k: v for k, v in fields.items() if k in _STUDY_FIELDS}
-    rest = {k: v for k, v in fields.items() if k not in _STUDY_FIELDS}
-    st = study if study is not None else MonteCarloOptions()
-    if not isinstance(st, MonteCarloOptions):
-        raise bad_value("study", type(st).__name__, "give a MonteCarloOptions(...) or None")
-    st = dataclasses.replace(st, **mine) if mine else st
-    o = resolve_options(options, rest, "monte_carlo")
+    st, o = split_options(study, MonteCarloOptions, "study", options, fields, "monte_carlo")
     if o.irregularity is not None:
         raise bad_value(
             "irregularity",
