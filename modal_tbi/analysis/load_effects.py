@@ -41,7 +41,7 @@ from ..errors import bad_value
 from ..results.load_effects import LoadEffects
 from ..solvers.moving_forces import solve_modal
 from ..trains import Train, TrainSet
-from .options import AnalysisOptions, resolve_options
+from .options import AnalysisOptions, refuse_unused, resolve_options
 from .setup import check_speeds, setup, train_list
 
 METHODS = ("mode-acceleration", "modal")
@@ -81,7 +81,15 @@ def load_effects(
     **option_fields
         Fields of `AnalysisOptions` given as keywords.
     """
+    if "method" in option_fields:  # the summation's old name: not the solver's `method`
+        raise bad_value(
+            "method",
+            option_fields["method"],
+            f"load_effects chooses its summation with summation= ({', '.join(METHODS)})",
+        )
     o = resolve_options(options, option_fields, "load_effects")
+    why = "runs moving forces at the sections (the sections replace points)"
+    refuse_unused(o, ("n_modes", "fmax", "delta_zeta", "workers", "limits"), "load_effects", why)
     if summation not in METHODS:
         raise bad_value("summation", summation, f"use one of {', '.join(METHODS)}")
     spp = history_samples_per_period

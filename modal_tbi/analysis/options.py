@@ -38,6 +38,7 @@ __all__ = [
     "AnalysisOptions",
     "TBI_METHODS",
     "check_mode_selection",
+    "refuse_unused",
     "resolve_options",
     "split_options",
 ]
@@ -260,6 +261,24 @@ def split_options(
         raise bad_value(parameter, type(obj).__name__, f"give a {own_class.__name__}(...) or None")
     obj = dataclasses.replace(obj, **mine) if mine else obj
     return obj, resolve_options(default if options is None else options, rest, where)
+
+
+def refuse_unused(
+    options: AnalysisOptions,
+    used: tuple[str, ...],
+    where: str,
+    why: str,
+    default: AnalysisOptions | None = None,
+) -> None:
+    """Refuse a field of `options` that function `where` does not use (set away from
+    `default`) instead of ignoring it; `why` says what sets it there."""
+    base = AnalysisOptions() if default is None else default
+    for f in dataclasses.fields(AnalysisOptions):
+        value = getattr(options, f.name)
+        if f.name not in used and value != getattr(base, f.name):
+            raise bad_value(
+                f.name, value, f"{where} {why}: it takes only {', '.join(used)} of AnalysisOptions"
+            )
 
 
 def check_mode_selection(n_modes: Any, fmax: Any) -> None:

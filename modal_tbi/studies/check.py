@@ -28,7 +28,6 @@ result's `notes`.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import warnings
 from dataclasses import dataclass, replace
@@ -42,7 +41,7 @@ from .._validate import boolean, fraction, positive
 from .._version import __version__
 from ..analysis import load_effects, sweep
 from ..analysis.load_effects import lm71_static
-from ..analysis.options import AnalysisOptions, split_options
+from ..analysis.options import AnalysisOptions, refuse_unused, split_options
 from ..analysis.setup import MAX_PLAUSIBLE_SPEED, check_positions
 from ..bridges import (
     Bridge,
@@ -179,15 +178,11 @@ def _check_inputs(design, options, fields) -> tuple[CheckOptions, AnalysisOption
     """The design inputs and the analysis settings of a check, keyword `fields` routed by
     name; analysis settings the check does not take are refused."""
     d, o = split_options(design, CheckOptions, "design", options, fields, "check", CHECK_ANALYSIS)
-    for f in dataclasses.fields(AnalysisOptions):
-        if f.name not in _ANALYSIS_FIELDS and getattr(o, f.name) != getattr(CHECK_ANALYSIS, f.name):
-            raise bad_value(
-                f.name,
-                getattr(o, f.name),
-                "the design check sets it by EN 1991-2 (modes by the mode rule, the whole deck, "
-                f"moving forces and the given vehicle models): it takes only "
-                f"{' and '.join(_ANALYSIS_FIELDS)} of AnalysisOptions",
-            )
+    why = (
+        "sets it by EN 1991-2 (modes by the mode rule, the whole deck, moving forces and the "
+        "given vehicle models)"
+    )
+    refuse_unused(o, _ANALYSIS_FIELDS, "the design check", why, CHECK_ANALYSIS)
     return d, o
 
 

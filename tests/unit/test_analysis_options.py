@@ -192,3 +192,14 @@ def test_monte_carlo_routes_keywords_to_its_two_option_objects():
     with pytest.raises(mt.InvalidModelError, match="irregularity"):
         monte_carlo("erri-d214-10m", "ICE2", [80.0], irregularity="dip-2mm-2m")
     assert MonteCarloOptions(fractile=0.9).fractile == 0.9
+
+
+def test_load_effects_refuses_what_it_does_not_use():
+    """`load_effects` runs moving forces at its sections: an interaction setting (or the old
+    name of its summation, ``method``) is refused with the fix, not silently ignored."""
+    with pytest.raises(mt.InvalidModelError, match=r"method='modal'.*summation="):
+        mt.load_effects("erri-d214-10m", "ICE2", [80.0], method="modal")
+    with pytest.raises(mt.InvalidModelError, match=r"steps_per_period=20.*load_effects"):
+        mt.load_effects("erri-d214-10m", "ICE2", [80.0], steps_per_period=20.0)
+    with pytest.raises(mt.InvalidModelError, match="points"):
+        mt.load_effects("erri-d214-10m", "ICE2", [80.0], options=AnalysisOptions(points=[2.5]))
